@@ -1,0 +1,88 @@
+"""Turning caller input into checked float64 arrays, and batch bookkeeping.
+
+Every array the core accepts is either a single item (shape ``item_shape``)
+or a batch of them (shape ``(N, *item_shape)``, N >= 1): one leading batch
+axis at most. A batch of one is still a batch: it does not broadcast against
+a batch of another size.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InvalidValueError, PathPart
+
+FloatArray = NDArray[np.float64]
+
+
+def _index_path(flat_index: int, shape: tuple[int, ...]) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.unravel_index(flat_index, shape))
+
+
+def checked_array(value: ArrayLike, item_shape: tuple[int, ...], what: str) -> FloatArray:
+    """``value`` as float64, shaped ``item_shape`` or ``(N, *item_shape)``, all finite.
+
+    Raises :class:`InvalidValueError` naming the expected and actual shape, or the
+    index of the first non-finite element.
+    """
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (ValueError, TypeError, OverflowError) as exc:
+        raise InvalidValueError(f"{what} must be numbers shaped {_shape_text(item_shape)}") from exc
+    k = len(item_shape)
+    if not (array.shape == item_shape or (array.ndim == k + 1 and array.shape[1:] == item_shape)):
+        raise InvalidValueError(
+            f"{what} must have shape {_shape_text(item_shape)} or N×{_shape_text(item_shape)}, "
+            f"got {_shape_text(array.shape)}"
+        )
+    if array.ndim == k + 1 and array.shape[0] == 0:
+        raise InvalidValueError(f"{what} is an empty batch (N must be at least 1)")
+    finite = np.isfinite(array)
+    if not finite.all():
+        bad = int(np.argmin(finite.ravel()))
+        raise InvalidValueError(f"{what} must be finite numbers", _index_path(bad, array.shape))
+    return array
+
+
+def _shape_text(shape: tuple[int, ...]) -> str:
+    return "×".join(str(n) for n in shape) if shape else "a scalar"
+
+
+def batch_size(array: FloatArray, item_ndim: int) -> int | None:
+    """N for a batch, None for a single item."""
+    return array.shape[0] if array.ndim > item_ndim else None
+
+
+def common_batch(sizes: Sequence[tuple[tuple[PathPart, ...], int | None]]) -> int | None:
+    """The one batch size shared by every batched input, or None if none is batched.
+
+    ``sizes`` pairs each input's path with its batch size (None for a single).
+    """
+    first: tuple[tuple[PathPart, ...], int] | None = None
+    for path, size in sizes:
+        if size is None:
+            continue
+        if first is None:
+            first = (path, size)
+        elif size != first[1]:
+            where = "/" + "/".join(str(p) for p in first[0])
+            raise InvalidValueError(
+                f"batch size {size} does not match batch size {first[1]} of {where}", path
+            )
+    return None if first is None else first[1]
+
+
+def broadcast_to_batch(array: FloatArray, item_ndim: int, n: int | None) -> FloatArray:
+    """A single item repeated (as a view) to a batch of ``n``; batches pass through."""
+    if n is None or array.ndim > item_ndim:
+        return array
+    return np.broadcast_to(array, (n, *array.shape))
+
+
+def non_negative_zero(array: Any) -> Any:
+    """Turn -0.0 into 0.0 (IEEE: -0.0 + 0.0 == +0.0), so outputs never print "-0.0"."""
+    return array + 0.0

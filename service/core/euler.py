@@ -1,0 +1,147 @@
+"""Euler angles: sequences of rotations about coordinate axes.
+
+A sequence is 1 to 3 letters of x, y, z (case-insensitive), no two
+neighbours equal, with one angle per letter. ``intrinsic=True`` turns about
+the moving axes, each next turn about an axis carried along by the turns
+before it: q = q_a1 q_a2 q_a3. ``intrinsic=False`` turns about the fixed axes:
+q = q_a3 q_a2 q_a1. So intrinsic "zyx" and extrinsic "xyz" with the angles
+reversed are the same rotation.
+
+Output needs three letters. Tait–Bryan sequences (all letters different,
+e.g. zyx: yaw, pitch, roll) give the middle angle in [−π/2, π/2]; proper
+Euler sequences (first = last, e.g. zxz) give it in [0, π]; the first and
+third angles are in (−π, π]. Where the middle angle sits at its singular
+value (±π/2, or 0 and π) only the sum or the difference of the other two is
+defined: gimbal lock. The flag ``gimbal_lock`` is raised within
+``GIMBAL_LOCK_WINDOW`` of it; where the middle angle is within
+``THIRD_ANGLE_ZERO_WINDOW`` of it, the third angle is set to 0 and the first
+carries the whole turn. The angles always reproduce the rotation.
+
+Method: Bernardes & Viollet (2022), "Quaternion to Euler angles conversion:
+A direct, general and computationally efficient method", PLoS ONE 17(11).
+It reads all three angles off the quaternion with atan2, never asin, so it
+is exact at and near gimbal lock and works for all twelve sequences alike.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .arrays import FloatArray, non_negative_zero
+from .errors import InvalidValueError
+from .quaternion import multiply
+
+GIMBAL_LOCK_WINDOW = 1e-7
+THIRD_ANGLE_ZERO_WINDOW = 0.5e-15
+_AXES = "xyz"
+
+
+def parse_sequence(sequence: str, *, for_output: bool = False) -> str:
+    """The lower-cased sequence, or :class:`InvalidValueError` saying what is wrong."""
+    seq = sequence.lower()
+    if not 1 <= len(seq) <= 3 or any(letter not in _AXES for letter in seq):
+        raise InvalidValueError(
+            f"sequence {sequence!r} must be 1 to 3 letters, each one of x, y, z"
+        )
+    for a, b in zip(seq, seq[1:], strict=False):
+        if a == b:
+            raise InvalidValueError(
+                f"sequence {sequence!r} turns twice in a row about {a}: neighbours must differ"
+            )
+    if for_output and len(seq) != 3:
+        raise InvalidValueError(
+            f"sequence {sequence!r} has {len(seq)} letters: Euler output needs 3, "
+            "since not every rotation is a product of fewer turns"
+        )
+    return seq
+
+
+def _elementary(axis: int, angle: FloatArray) -> FloatArray:
+    half = np.asarray(angle) / 2
+    q = np.zeros((*half.shape, 4))
+    q[..., 0] = np.cos(half)
+    q[..., 1 + axis] = np.sin(half)
+    return q
+
+
+def quaternion_from_euler(
+    sequence: str, angles: FloatArray, *, intrinsic: bool, degrees: bool = False
+) -> FloatArray:
+    """Unit quaternion of an Euler sequence; ``angles`` is (k,) or (N, k), k = len(sequence)."""
+    seq = parse_sequence(sequence)
+    angles = np.asarray(angles, dtype=np.float64)
+    if angles.shape[-1] != len(seq):
+        raise InvalidValueError(
+            f"sequence {sequence!r} needs {len(seq)} angles per rotation, got {angles.shape[-1]}"
+        )
+    if degrees:
+        angles = angles * (np.pi / 180.0)
+    turns = [_elementary(_AXES.index(letter), angles[..., i]) for i, letter in enumerate(seq)]
+    if not intrinsic:
+        turns.reverse()
+    q = turns[0]
+    for turn in turns[1:]:
+        q = multiply(q, turn)
+    return q
+
+
+def _wrap(angle: FloatArray) -> FloatArray:
+    """Into (−π, π]."""
+    wrapped = np.where(angle > np.pi, angle - 2 * np.pi, angle)
+    wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)
+    return np.asarray(wrapped)
+
+
+def euler_from_quaternion(
+    q: FloatArray, sequence: str, *, intrinsic: bool
+) -> tuple[FloatArray, FloatArray]:
+    """(angles (..., 3), gimbal_lock (...)) of a unit quaternion for a 3-letter sequence."""
+    seq = parse_sequence(sequence, for_output=True)
+    # The method is stated for extrinsic sequences; an intrinsic sequence is the
+    # extrinsic one reversed, with its angles reversed.
+    ext = seq if not intrinsic else seq[::-1]
+    i, j, k = (_AXES.index(letter) for letter in ext)
+    proper = i == k
+    if proper:
+        k = 3 - i - j
+    sign = (i - j) * (j - k) * (k - i) // 2  # +1 for an even permutation of xyz
+    w = q[..., 0]
+    qi, qj, qk = q[..., 1 + i], q[..., 1 + j], q[..., 1 + k] * sign
+    if proper:
+        a, b, c, d = w, qi, qj, qk
+    else:
+        a, b, c, d = w - qj, qi + qk, qj + w, qk - qi
+    middle = 2 * np.arctan2(np.hypot(c, d), np.hypot(a, b))  # in [0, π]
+    half_sum = np.arctan2(b, a)
+    half_difference = np.arctan2(d, c)
+    if not proper:
+        middle = middle - np.pi / 2
+        singular_low, singular_high = -np.pi / 2, np.pi / 2
+    else:
+        singular_low, singular_high = 0.0, np.pi
+    distance_low = np.abs(middle - singular_low)
+    distance_high = np.abs(middle - singular_high)
+    gimbal_lock = np.minimum(distance_low, distance_high) <= GIMBAL_LOCK_WINDOW
+    at_low = distance_low <= THIRD_ANGLE_ZERO_WINDOW
+    at_high = distance_high <= THIRD_ANGLE_ZERO_WINDOW
+
+    # ext_first / ext_last are the angles about ext[0] / ext[2].
+    ext_first = half_sum - half_difference
+    ext_last = half_sum + half_difference
+    # At the singular point only first + last (low) or last − first (high)
+    # is defined; the angle that is reported third is set to 0. Reported
+    # third is ext_last for an extrinsic sequence, ext_first for an intrinsic one.
+    if intrinsic:
+        ext_last = np.where(at_low, 2 * half_sum, np.where(at_high, 2 * half_difference, ext_last))
+        ext_first = np.where(at_low | at_high, 0.0, ext_first)
+    else:
+        ext_first = np.where(
+            at_low, 2 * half_sum, np.where(at_high, -2 * half_difference, ext_first)
+        )
+        ext_last = np.where(at_low | at_high, 0.0, ext_last)
+    if not proper:
+        ext_last = sign * ext_last
+    first, last = (ext_last, ext_first) if intrinsic else (ext_first, ext_last)
+    angles = np.stack((_wrap(first), middle, _wrap(last)), axis=-1)
+    return np.asarray(non_negative_zero(angles)), gimbal_lock
+

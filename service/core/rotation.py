@@ -1,0 +1,222 @@
+"""Rotations as unit quaternions, and the conversions to and from them.
+
+Every rotation is held as a unit quaternion ``(..., 4)``, scalar first
+(``[w, x, y, z]``, Hamilton), the rotation of angle ``θ`` about the unit axis
+``u`` being ``q = cos(θ/2) + u sin(θ/2)``. It acts on vectors actively:
+``v' = q v q*`` (Theorem 1 of the seed paper: a rotation of v by θ about u,
+right-handed).
+
+Matrices are active by default (``v' = R v``); ``passive=True`` reads and writes
+the frame-transformation matrix instead, the transpose. A matrix is accepted
+when it is a rotation to 1e-6 (``max |MᵀM − I|``) or when the caller asks for
+``orthonormalize``; either way it stands for its nearest rotation, the
+orthogonal polar factor, found by SVD. A determinant ``<= 0`` is never a rotation.
+
+Output quaternions are canonical: w > 0, or w = 0 and the first non-zero of
+x, y, z positive. Output axis-angle has the angle in [0, π] and, for the
+identity, the axis (1, 0, 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .arrays import FloatArray, non_negative_zero
+from .errors import InvalidValueError
+from .quaternion import sinc, vector_norm
+
+#: Below this norm a quaternion or an axis has no direction to speak of.
+MIN_NORM = 1e-12
+#: Largest ``max |MᵀM − I|`` of a matrix taken as a rotation without ``orthonormalize``.
+ORTHOGONALITY_TOLERANCE = 1e-6
+RADIANS_PER_DEGREE = np.pi / 180.0  # x * (π/180): 180° lands one ulp below π
+DEGREES_PER_RADIAN = 180.0 / np.pi
+
+
+def _first_index(mask: np.ndarray) -> tuple[int, ...]:
+    index = int(np.argmax(np.ravel(mask)))
+    return tuple(int(i) for i in np.unravel_index(index, mask.shape))
+
+
+def normalized(vectors: FloatArray, what: str) -> FloatArray:
+    """Rows of ``vectors`` (last axis) scaled to unit length.
+
+    Each row is first divided by its largest magnitude, so a finite row is
+    normalised exactly whatever its scale (1e-300 or 1e300). A norm below
+    ``MIN_NORM`` raises :class:`InvalidValueError` at that row.
+    """
+    size = vector_norm(vectors)
+    small = size < MIN_NORM
+    if np.any(small):
+        path = _first_index(small) if small.ndim else ()
+        raise InvalidValueError(f"{what} has norm {float(size[path]):.3g}, below {MIN_NORM:g}", path)
+    largest = np.max(np.abs(vectors), axis=-1, keepdims=True)
+    scaled = vectors / largest
+    return np.asarray(scaled / vector_norm(scaled)[..., None])
+
+
+# --- quaternions -------------------------------------------------------------
+
+
+def quaternion_from_wxyz(q: FloatArray) -> FloatArray:
+    """The unit quaternion of a (non-zero) quaternion given as [w, x, y, z]."""
+    return normalized(q, "quaternion")
+
+
+def quaternion_from_xyzw(q: FloatArray) -> FloatArray:
+    """The unit quaternion of a (non-zero) quaternion given as [x, y, z, w]."""
+    return normalized(np.roll(q, 1, axis=-1), "quaternion")
+
+
+def canonical(q: FloatArray) -> FloatArray:
+    """The one of ±q with w > 0, or w = 0 and the first non-zero of x, y, z positive."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    leading = np.where(w != 0, w, np.where(x != 0, x, np.where(y != 0, y, z)))
+    return np.asarray(non_negative_zero(np.where((leading < 0)[..., None], -q, q)))
+
+
+def wxyz_to_xyzw(q: FloatArray) -> FloatArray:
+    return np.roll(q, -1, axis=-1)
+
+
+# --- matrices ----------------------------------------------------------------
+
+
+def matrix_from_quaternion(q: FloatArray, *, passive: bool = False) -> FloatArray:
+    """The rotation matrix (active, or its transpose if ``passive``) of a unit quaternion."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    rows = (
+        (1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)),
+        (2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)),
+        (2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)),
+    )
+    matrix = np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+    return np.swapaxes(matrix, -1, -2) if passive else matrix
+
+
+def determinant(m: FloatArray) -> FloatArray:
+    """det of ``(..., 3, 3)`` by the rule of Sarrus (no LAPACK call per matrix)."""
+    return np.asarray(
+        m[..., 0, 0] * (m[..., 1, 1] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 1])
+        - m[..., 0, 1] * (m[..., 1, 0] * m[..., 2, 2] - m[..., 1, 2] * m[..., 2, 0])
+        + m[..., 0, 2] * (m[..., 1, 0] * m[..., 2, 1] - m[..., 1, 1] * m[..., 2, 0])
+    )
+
+
+def nearest_rotation(m: FloatArray, *, orthonormalize: bool = False) -> FloatArray:
+    """The rotation a matrix stands for: its orthogonal polar factor U Vᵀ (M = U Σ Vᵀ).
+
+    Raises :class:`InvalidValueError` when det(M) <= 0 (a reflection or a
+    singular matrix), or, unless ``orthonormalize``, when ``max |MᵀM − I|``
+    exceeds ``ORTHOGONALITY_TOLERANCE``.
+    """
+    det = determinant(m)
+    bad = ~(det > 0)
+    if np.any(bad):
+        path = _first_index(bad) if bad.ndim else ()
+        raise InvalidValueError(
+            f"determinant is {float(det[path]):.6g}: a matrix with det <= 0 is not a rotation "
+            "(a reflection or a singular matrix)",
+            path,
+        )
+    if not orthonormalize:
+        gram = np.swapaxes(m, -1, -2) @ m
+        error = np.max(np.abs(gram - np.eye(3)), axis=(-2, -1))
+        bad = error > ORTHOGONALITY_TOLERANCE
+        if np.any(bad):
+            path = _first_index(bad) if bad.ndim else ()
+            raise InvalidValueError(
+                f"not a rotation: max |MᵀM − I| is {float(error[path]):.3g}, above "
+                f"{ORTHOGONALITY_TOLERANCE:g} (set orthonormalize to use the nearest rotation)",
+                path,
+            )
+    # Scale first so that SVD sees entries of order 1 whatever the input's scale
+    # (only reachable with orthonormalize).
+    scale = np.max(np.abs(m), axis=(-2, -1), keepdims=True)
+    u, _, vt = np.linalg.svd(m / scale)
+    return np.asarray(u @ vt)
+
+
+def quaternion_from_rotation_matrix(r: FloatArray) -> FloatArray:
+    """Unit quaternion of a rotation matrix, by Shepperd's method in Markley's form.
+
+    Of the four vectors 4·q_k·q (k = w, x, y, z), each computable from sums and
+    differences of R's entries, take the one whose k-th entry, 4 q_k², is the
+    largest (that entry is 1 + trace or 1 + 2 r_kk − trace): it is at least 1,
+    so no division by a small number happens and the result is accurate to a
+    few ulps at every angle, including π. Normalising it gives q.
+    Shepperd (1978), J. Guidance and Control 1(3); Markley (2008), JGCD 31(2).
+    """
+    r11, r12, r13 = r[..., 0, 0], r[..., 0, 1], r[..., 0, 2]
+    r21, r22, r23 = r[..., 1, 0], r[..., 1, 1], r[..., 1, 2]
+    r31, r32, r33 = r[..., 2, 0], r[..., 2, 1], r[..., 2, 2]
+    trace = r11 + r22 + r33
+    candidates = np.stack(
+        (
+            np.stack((1 + trace, r32 - r23, r13 - r31, r21 - r12), axis=-1),
+            np.stack((r32 - r23, 1 + 2 * r11 - trace, r12 + r21, r13 + r31), axis=-1),
+            np.stack((r13 - r31, r12 + r21, 1 + 2 * r22 - trace, r23 + r32), axis=-1),
+            np.stack((r21 - r12, r13 + r31, r23 + r32, 1 + 2 * r33 - trace), axis=-1),
+        ),
+        axis=-2,
+    )
+    best = np.argmax(np.stack((trace, r11, r22, r33), axis=-1), axis=-1)
+    chosen = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
+    return np.asarray(chosen / vector_norm(chosen)[..., None])
+
+
+def quaternion_from_matrix(
+    m: FloatArray, *, orthonormalize: bool = False, passive: bool = False
+) -> FloatArray:
+    """Unit quaternion of a matrix (active, or the frame transformation if ``passive``)."""
+    r = nearest_rotation(m, orthonormalize=orthonormalize)
+    return quaternion_from_rotation_matrix(np.swapaxes(r, -1, -2) if passive else r)
+
+
+# --- axis-angle and rotation vectors -------------------------------------------
+
+
+def quaternion_from_axis_angle(
+    axis: FloatArray, angle: FloatArray, *, degrees: bool = False
+) -> FloatArray:
+    """Unit quaternion of a rotation by ``angle`` about ``axis`` (normalised here)."""
+    unit = normalized(axis, "axis")
+    half = np.asarray(angle) * (RADIANS_PER_DEGREE if degrees else 1.0) / 2
+    return np.concatenate((np.cos(half)[..., None], np.sin(half)[..., None] * unit), axis=-1)
+
+
+def quaternion_from_rotation_vector(vector: FloatArray, *, degrees: bool = False) -> FloatArray:
+    """Unit quaternion of a rotation vector (direction = axis, length = angle).
+
+    q = (cos(θ/2), r · ½ sinc(θ/2)): the stable sinc keeps this exact as θ → 0,
+    where the direction of r is ill-defined but r/2 is not.
+    """
+    r = np.asarray(vector) * (RADIANS_PER_DEGREE if degrees else 1.0)
+    theta = vector_norm(r)
+    half = theta / 2
+    return np.concatenate((np.cos(half)[..., None], (0.5 * sinc(half))[..., None] * r), axis=-1)
+
+
+def axis_angle_from_quaternion(q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(axis, angle) with angle in [0, π]; the identity gives ((1, 0, 0), 0).
+
+    angle = 2 atan2(|v|, w) of the canonical quaternion, accurate near 0 and
+    near π alike (arccos(w) is not); at exactly π the axis is the canonical
+    quaternion's vector part.
+    """
+    q = canonical(q)
+    v = q[..., 1:]
+    v_size = vector_norm(v)
+    angle = 2 * np.arctan2(v_size, q[..., 0])
+    safe = np.where(v_size > 0, v_size, 1.0)
+    axis = np.where((v_size > 0)[..., None], v / safe[..., None], np.array([1.0, 0.0, 0.0]))
+    return np.asarray(non_negative_zero(axis)), angle
+
+
+def rotation_vector_from_quaternion(q: FloatArray) -> FloatArray:
+    """axis · angle, angle in [0, π]; the zero vector for the identity."""
+    axis, angle = axis_angle_from_quaternion(q)
+    return np.asarray(non_negative_zero(axis * angle[..., None]))
