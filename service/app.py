@@ -1,17 +1,28 @@
-"""The ASGI application: wiring only (routers, error handlers)."""
+"""The ASGI application: wiring only (settings, routers, error handlers, the spec)."""
 
 from __future__ import annotations
 
 from fastapi import FastAPI
 
+from .api_docs import build_openapi
+from .errors import install_error_handlers
+from .routes import quaternions, rotations
+from .schemas.health import Health
+from .settings import Settings, get_settings
 
-def create_app() -> FastAPI:
+
+def create_app(settings: Settings | None = None) -> FastAPI:
     application = FastAPI(title="Rotation service", version="1.0.0")
+    application.state.settings = settings or get_settings()
+    install_error_handlers(application)
+    application.include_router(rotations.router)
+    application.include_router(quaternions.router)
 
-    @application.get("/health", tags=["health"], summary="Liveness")
-    async def health() -> dict[str, str]:
-        return {"status": "ok"}
+    @application.get("/health", tags=["health"], summary="Liveness", response_model=Health)
+    async def health() -> Health:
+        return Health(status="ok")
 
+    application.openapi = lambda: build_openapi(application)  # type: ignore[method-assign]
     return application
 
 

@@ -25,7 +25,10 @@ is exact at and near gimbal lock and works for all twelve sequences alike.
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
+from numpy.typing import NDArray
 
 from .arrays import FloatArray, non_negative_zero
 from .errors import InvalidValueError
@@ -43,7 +46,7 @@ def parse_sequence(sequence: str, *, for_output: bool = False) -> str:
         raise InvalidValueError(
             f"sequence {sequence!r} must be 1 to 3 letters, each one of x, y, z"
         )
-    for a, b in zip(seq, seq[1:], strict=False):
+    for a, b in pairwise(seq):
         if a == b:
             raise InvalidValueError(
                 f"sequence {sequence!r} turns twice in a row about {a}: neighbours must differ"
@@ -94,7 +97,7 @@ def _wrap(angle: FloatArray) -> FloatArray:
 
 def euler_from_quaternion(
     q: FloatArray, sequence: str, *, intrinsic: bool
-) -> tuple[FloatArray, FloatArray]:
+) -> tuple[FloatArray, NDArray[np.bool_]]:
     """(angles (..., 3), gimbal_lock (...)) of a unit quaternion for a 3-letter sequence."""
     seq = parse_sequence(sequence, for_output=True)
     # The method is stated for extrinsic sequences; an intrinsic sequence is the
@@ -143,5 +146,4 @@ def euler_from_quaternion(
         ext_last = sign * ext_last
     first, last = (ext_last, ext_first) if intrinsic else (ext_first, ext_last)
     angles = np.stack((_wrap(first), middle, _wrap(last)), axis=-1)
-    return np.asarray(non_negative_zero(angles)), gimbal_lock
-
+    return np.asarray(non_negative_zero(angles)), np.asarray(gimbal_lock)

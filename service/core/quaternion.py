@@ -52,7 +52,7 @@ def multiply(p: FloatArray, q: FloatArray) -> FloatArray:
 
 def conjugate(q: FloatArray) -> FloatArray:
     """q* = q0 − q."""
-    return np.asarray(q) * np.array([1.0, -1.0, -1.0, -1.0])
+    return np.asarray(q) * np.array([1.0, -1.0, -1.0, -1.0], dtype=np.float64)
 
 
 def vector_norm(v: FloatArray) -> FloatArray:

@@ -49,7 +49,9 @@ def normalized(vectors: FloatArray, what: str) -> FloatArray:
     small = size < MIN_NORM
     if np.any(small):
         path = _first_index(small) if small.ndim else ()
-        raise InvalidValueError(f"{what} has norm {float(size[path]):.3g}, below {MIN_NORM:g}", path)
+        raise InvalidValueError(
+            f"{what} has norm {float(size[path]):.3g}, below {MIN_NORM:g}", path
+        )
     largest = np.max(np.abs(vectors), axis=-1, keepdims=True)
     scaled = vectors / largest
     return np.asarray(scaled / vector_norm(scaled)[..., None])

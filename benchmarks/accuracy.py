@@ -1,0 +1,434 @@
+"""Worst-case accuracy of the rotation core on near-singular inputs.
+
+For each group of near-singular inputs (angles within 1e-12..1e-6 of 0 and π,
+Euler middle angles at and near gimbal lock, matrices with noise, quaternions
+of norm 1e-10..1e10, compose, power, apply) this measures, over a few thousand
+deterministic inputs, the worst geodesic angle (rad) between the rotation the
+core's result describes and
+
+- the exact rotation, from the mpmath reference (``tests/reference.py``), and
+- the rotation scipy.spatial.transform.Rotation computes for the same input;
+
+and, for context, scipy's own worst error against the reference. For ``apply``
+the numbers are |Δv| / |v| instead of angles.
+
+Run from the repository root::
+
+    .venv/bin/python benchmarks/accuracy.py              # plain table
+    .venv/bin/python benchmarks/accuracy.py --markdown   # markdown table
+    .venv/bin/python benchmarks/accuracy.py --markdown --output accuracy.md -n 500
+
+The bound the core must meet is 1e-13 rad (1e-12 rad for Euler output);
+the exit status is 1 if any group exceeds its bound against the reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from scipy.spatial.transform import Rotation
+
+from service import core
+from tests import reference as ref
+
+BOUND = 1e-13
+EULER_BOUND = 1e-12
+APPLY_BOUND = 2e-15  # relative to |v|, not an angle
+
+
+@dataclass
+class Measured:
+    """Per-input errors of one group: vs the reference, vs scipy, scipy vs the reference."""
+
+    vs_mp: np.ndarray
+    vs_scipy: np.ndarray
+    scipy_vs_mp: np.ndarray
+    describe: Callable[[int], str]
+
+
+@dataclass
+class Group:
+    name: str
+    bound: float
+    run: Callable[[np.random.Generator, int], Measured]
+
+
+# --- helpers ---------------------------------------------------------------------
+
+
+def _scipy_quat(r: Rotation) -> np.ndarray:
+    return np.atleast_2d(r.as_quat(scalar_first=True))
+
+
+def _q_errors(exact: list[ref.Quat], got: np.ndarray, scipy_q: np.ndarray) -> tuple:
+    """Errors of float quaternions ``got`` and ``scipy_q`` against ``exact``, and between them."""
+    vs_mp = np.array([ref.quaternion_error(e, g) for e, g in zip(exact, got, strict=True)])
+    sp_mp = np.array([ref.quaternion_error(e, s) for e, s in zip(exact, scipy_q, strict=True)])
+    vs_sp = np.array(
+        [ref.quaternion_error(ref.from_quaternion(s), g) for g, s in zip(got, scipy_q, strict=True)]
+    )
+    return vs_mp, vs_sp, sp_mp
+
+
+def _rows(a: np.ndarray, i: int) -> str:
+    return np.array2string(np.asarray(a)[i], precision=17, separator=", ")
+
+
+def _split(n: int, k: int) -> list[int]:
+    """n items over k parts, as evenly as possible."""
+    return [n // k + (1 if i < n % k else 0) for i in range(k)]
+
+
+# --- groups: input ---------------------------------------------------------------
+
+
+def axis_angle_in(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        axis = ref.axes(rng, n)
+        angle = ref.angles_near(rng, n, target)
+        got = core.quaternion_from_axis_angle(axis, angle)
+        unit = axis / np.linalg.norm(axis, axis=1, keepdims=True)
+        scipy_q = _scipy_quat(Rotation.from_rotvec(unit * angle[:, None]))
+        exact = [ref.from_axis_angle(a, t) for a, t in zip(axis, angle, strict=True)]
+        return Measured(
+            *_q_errors(exact, got, scipy_q),
+            lambda i: f"axis={_rows(axis, i)} angle={angle[i]!r}",
+        )
+
+    return run
+
+
+def rotation_vector_in(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        vector = ref.axes(rng, n, unit=True) * ref.angles_near(rng, n, target)[:, None]
+        got = core.quaternion_from_rotation_vector(vector)
+        scipy_q = _scipy_quat(Rotation.from_rotvec(vector))
+        exact = [ref.from_rotation_vector(v) for v in vector]
+        return Measured(*_q_errors(exact, got, scipy_q), lambda i: f"vector={_rows(vector, i)}")
+
+    return run
+
+
+def quaternion_in(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        q = ref.scaled_quaternions(rng, n, target)
+        got = core.quaternion_from_wxyz(q)
+        scipy_q = _scipy_quat(Rotation.from_quat(q, scalar_first=True))
+        exact = [ref.from_quaternion(qq) for qq in q]
+        return Measured(*_q_errors(exact, got, scipy_q), lambda i: f"wxyz={_rows(q, i)}")
+
+    return run
+
+
+def matrix_in(
+    target: str, noise: float, *, passive: bool = False, orthonormalize: bool = False
+) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        m = ref.noisy_matrices(rng, n, noise, target)
+        got = core.quaternion_from_matrix(m, passive=passive, orthonormalize=orthonormalize)
+        scipy_r = Rotation.from_matrix(np.swapaxes(m, -1, -2) if passive else m)
+        scipy_q = _scipy_quat(scipy_r)
+        exact = [ref.from_matrix(mm, passive=passive) for mm in m]
+        return Measured(
+            *_q_errors(exact, got, scipy_q), lambda i: f"matrix={_rows(m.reshape(n, 9), i)}"
+        )
+
+    return run
+
+
+def euler_in(rng: np.random.Generator, n: int) -> Measured:
+    parts, labels = [], []
+    for (seq, intrinsic), k in zip(_conventions(), _split(n, 24), strict=True):
+        angles = ref.euler_lock_angles(rng, k, seq)
+        got = core.quaternion_from_euler(seq, angles, intrinsic=intrinsic)
+        scipy_q = _scipy_quat(Rotation.from_euler(seq.upper() if intrinsic else seq, angles))
+        exact = [ref.from_euler(seq, a, intrinsic=intrinsic) for a in angles]
+        parts.append(_q_errors(exact, got, scipy_q))
+        labels += [f"{seq} intrinsic={intrinsic} angles={_rows(angles, i)}" for i in range(k)]
+    return Measured(*(np.concatenate(p) for p in zip(*parts, strict=True)), labels.__getitem__)
+
+
+def _conventions() -> list[tuple[str, bool]]:
+    return [(seq, intrinsic) for seq in ref.SEQUENCES for intrinsic in (True, False)]
+
+
+# --- groups: output ----------------------------------------------------------------
+
+
+def axis_angle_out(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        raw = ref.scaled_quaternions(rng, n, target)
+        axis, angle = core.axis_angle_from_quaternion(core.quaternion_from_wxyz(raw))
+        rotvec = Rotation.from_quat(raw, scalar_first=True).as_rotvec()
+        exact = [ref.from_quaternion(q) for q in raw]
+        got = [ref.from_axis_angle(a, t) for a, t in zip(axis, angle, strict=True)]
+        sp = [ref.from_rotation_vector(v) for v in rotvec]
+        return _described(exact, got, sp, lambda i: f"wxyz={_rows(raw, i)}")
+
+    return run
+
+
+def rotation_vector_out(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        raw = ref.scaled_quaternions(rng, n, target)
+        vector = core.rotation_vector_from_quaternion(core.quaternion_from_wxyz(raw))
+        rotvec = Rotation.from_quat(raw, scalar_first=True).as_rotvec()
+        exact = [ref.from_quaternion(q) for q in raw]
+        got = [ref.from_rotation_vector(v) for v in vector]
+        sp = [ref.from_rotation_vector(v) for v in rotvec]
+        return _described(exact, got, sp, lambda i: f"wxyz={_rows(raw, i)}")
+
+    return run
+
+
+def matrix_out(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        raw = ref.scaled_quaternions(rng, n, target)
+        m = core.matrix_from_quaternion(core.quaternion_from_wxyz(raw))
+        scipy_m = Rotation.from_quat(raw, scalar_first=True).as_matrix()
+        exact = [ref.from_quaternion(q) for q in raw]
+        got = [ref.from_matrix(mm) for mm in m]
+        sp = [ref.from_matrix(mm) for mm in scipy_m]
+        return _described(exact, got, sp, lambda i: f"wxyz={_rows(raw, i)}")
+
+    return run
+
+
+def euler_out(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    """Quaternion -> Euler angles, measured by the rotation the angles reproduce."""
+
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        exact_all, got_all, sp_all, labels = [], [], [], []
+        for (seq, intrinsic), k in zip(_conventions(), _split(n, 24), strict=True):
+            if target == "lock":
+                angles = ref.euler_lock_angles(rng, k, seq)
+                q = np.array(
+                    [ref.to_float(ref.from_euler(seq, a, intrinsic=intrinsic)) for a in angles]
+                )
+            else:
+                q = ref.quaternions_near(rng, k, target)
+            out, _ = core.euler_from_quaternion(q, seq, intrinsic=intrinsic)
+            scipy_seq = seq.upper() if intrinsic else seq
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # scipy's "Gimbal lock detected"
+                sp_angles = Rotation.from_quat(q, scalar_first=True).as_euler(scipy_seq)
+            exact_all += [ref.from_quaternion(qq) for qq in q]
+            got_all += [ref.from_euler(seq, a, intrinsic=intrinsic) for a in out]
+            sp_all += [ref.from_euler(seq, a, intrinsic=intrinsic) for a in sp_angles]
+            labels += [
+                f"{seq} intrinsic={intrinsic} wxyz={_rows(q, i)} -> {_rows(out, i)}"
+                for i in range(k)
+            ]
+        return _described(exact_all, got_all, sp_all, labels.__getitem__)
+
+    return run
+
+
+def _described(
+    exact: list[ref.Quat], got: list[ref.Quat], sp: list[ref.Quat], describe: Callable[[int], str]
+) -> Measured:
+    """Errors between exact rotations and the (exact) rotations two results describe."""
+    return Measured(
+        np.array([float(ref.angle_between(e, g)) for e, g in zip(exact, got, strict=True)]),
+        np.array([float(ref.angle_between(s, g)) for s, g in zip(sp, got, strict=True)]),
+        np.array([float(ref.angle_between(e, s)) for e, s in zip(exact, sp, strict=True)]),
+        describe,
+    )
+
+
+# --- groups: operations --------------------------------------------------------------
+
+
+def compose_group(intrinsic: bool) -> Callable[[np.random.Generator, int], Measured]:
+    """Products of 2 to 64 rotations, a third of them near π, a third near 0."""
+
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        lengths = (2, 3, 5, 8, 16, 64)
+        parts, labels = [], []
+        for length, k in zip(lengths, _split(n, len(lengths)), strict=True):
+            if k == 0:
+                continue
+            kinds = rng.choice(["any", "zero", "pi"], size=length)
+            factors = np.stack([ref.quaternions_near(rng, k, kind) for kind in kinds])
+            got = core.compose(factors, intrinsic=intrinsic)
+            rs = [Rotation.from_quat(f, scalar_first=True) for f in factors]
+            if intrinsic:
+                scipy_r = functools.reduce(lambda acc, r: acc * r, rs)
+            else:
+                scipy_r = functools.reduce(lambda acc, r: r * acc, rs)
+            exact = [
+                ref.compose([ref.from_quaternion(f) for f in factors[:, i]], intrinsic=intrinsic)
+                for i in range(k)
+            ]
+            parts.append(_q_errors(exact, got, _scipy_quat(scipy_r)))
+            labels += [f"{length} factors {kinds.tolist()}, item {i}" for i in range(k)]
+        return Measured(*(np.concatenate(p) for p in zip(*parts, strict=True)), labels.__getitem__)
+
+    return run
+
+
+def power_group(target: str, exponents: tuple[float, float]) -> Callable:
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        q = ref.quaternions_near(rng, n, target)
+        lo, hi = exponents
+        rho = rng.uniform(lo, hi, size=n)
+        rho[:8] = np.array([0.5, 2.0, -1.0, 3.0, -0.5, 1.0 / 3.0, 1e-6, hi])[: min(n, 8)]
+        got = core.power(q, rho)
+        rotvec = Rotation.from_quat(q, scalar_first=True).as_rotvec()
+        scipy_q = _scipy_quat(Rotation.from_rotvec(rotvec * rho[:, None]))
+        exact = [
+            ref.power(ref.from_quaternion(qq), r) for qq, r in zip(q, rho, strict=True)
+        ]
+        return Measured(
+            *_q_errors(exact, got, scipy_q), lambda i: f"wxyz={_rows(q, i)} exponent={rho[i]!r}"
+        )
+
+    return run
+
+
+def apply_group(target: str, passive: bool) -> Callable[[np.random.Generator, int], Measured]:
+    """Rotated vectors, error |Δv| / |v|; vector lengths from 1e-300 to 1e300."""
+
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        q = ref.quaternions_near(rng, n, target)
+        v = rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-300, 300, size=(n, 1))
+        v[: min(n, 3)] = np.eye(3)[: min(n, 3)]
+        got = core.apply(q, v, passive=passive)
+        r = Rotation.from_quat(q, scalar_first=True)
+        sp = (r.inv() if passive else r).apply(v)
+        exact = [
+            ref.rotate(ref.from_quaternion(qq), vv, passive=passive)
+            for qq, vv in zip(q, v, strict=True)
+        ]
+
+        def rel(a: np.ndarray, b: list) -> np.ndarray:
+            return np.array([ref.vector_error(e, g) for g, e in zip(a, b, strict=True)])
+
+        sp_exact = [tuple(ref.exact(x) for x in row) for row in sp]
+        return Measured(
+            rel(got, exact), rel(got, sp_exact), rel(sp, exact),
+            lambda i: f"wxyz={_rows(q, i)} v={_rows(v, i)}",
+        )
+
+    return run
+
+
+# --- the table ------------------------------------------------------------------------
+
+GROUPS: list[Group] = [
+    Group("axis_angle in, angle near 0", BOUND, axis_angle_in("zero")),
+    Group("axis_angle in, angle near π", BOUND, axis_angle_in("pi")),
+    Group("rotation_vector in, near 0", BOUND, rotation_vector_in("zero")),
+    Group("rotation_vector in, near π", BOUND, rotation_vector_in("pi")),
+    Group("axis_angle out, near 0", BOUND, axis_angle_out("zero")),
+    Group("axis_angle out, near π", BOUND, axis_angle_out("pi")),
+    Group("rotation_vector out, near 0", BOUND, rotation_vector_out("zero")),
+    Group("rotation_vector out, near π", BOUND, rotation_vector_out("pi")),
+    Group("euler in, gimbal lock (24 conventions)", BOUND, euler_in),
+    Group("euler out, gimbal lock (24 conventions)", EULER_BOUND, euler_out("lock")),
+    Group("euler out, near 0 (24 conventions)", EULER_BOUND, euler_out("zero")),
+    Group("euler out, near π (24 conventions)", EULER_BOUND, euler_out("pi")),
+    Group("euler out, any rotation (24 conventions)", EULER_BOUND, euler_out("any")),
+    Group("matrix in, 1e-9 noise", BOUND, matrix_in("any", 1e-9)),
+    Group("matrix in, 1e-9 noise, near 0", BOUND, matrix_in("zero", 1e-9)),
+    Group("matrix in, 1e-9 noise, near π", BOUND, matrix_in("pi", 1e-9)),
+    Group("matrix in, 1e-9 noise, passive", BOUND, matrix_in("pi", 1e-9, passive=True)),
+    Group(
+        "matrix in, 1e-3 noise, orthonormalize",
+        BOUND,
+        matrix_in("any", 1e-3, orthonormalize=True),
+    ),
+    Group("matrix out, near 0", BOUND, matrix_out("zero")),
+    Group("matrix out, near π", BOUND, matrix_out("pi")),
+    Group("quaternion in, norm 1e-10..1e10", BOUND, quaternion_in("any")),
+    Group("quaternion in, norm 1e-10..1e10, near 0", BOUND, quaternion_in("zero")),
+    Group("quaternion in, norm 1e-10..1e10, near π", BOUND, quaternion_in("pi")),
+    Group("compose, 2..64 factors, extrinsic", BOUND, compose_group(intrinsic=False)),
+    Group("compose, 2..64 factors, intrinsic", BOUND, compose_group(intrinsic=True)),
+    Group("power, near 0, exponent in [-4, 4]", BOUND, power_group("zero", (-4.0, 4.0))),
+    Group("power, near π, exponent in [-4, 4]", BOUND, power_group("pi", (-4.0, 4.0))),
+    Group("power, any, exponent in [-4, 4]", BOUND, power_group("any", (-4.0, 4.0))),
+    Group("apply, near 0 (|Δv|/|v|)", APPLY_BOUND, apply_group("zero", passive=False)),
+    Group("apply, near π (|Δv|/|v|)", APPLY_BOUND, apply_group("pi", passive=False)),
+    Group("apply, any, passive (|Δv|/|v|)", APPLY_BOUND, apply_group("any", passive=True)),
+]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("-n", type=int, default=3000, help="inputs per group (default 3000)")
+    parser.add_argument("--seed", type=int, default=20260101, help="random seed")
+    parser.add_argument("--markdown", action="store_true", help="print a markdown table")
+    parser.add_argument("--output", type=Path, help="also write the table to this file")
+    parser.add_argument("--only", help="run only the groups whose name contains this text")
+    parser.add_argument(
+        "--verbose", action="store_true", help="print the worst input of each group (to stderr)"
+    )
+    args = parser.parse_args(argv)
+
+    header = ("group", "n", "worst vs mpmath", "worst vs scipy", "scipy vs mpmath", "bound", "ok")
+    rows = []
+    failed = False
+    start = time.perf_counter()
+    for index, group in enumerate(GROUPS):
+        if args.only and args.only not in group.name:
+            continue
+        rng = np.random.default_rng([args.seed, index])
+        measured = group.run(rng, args.n)
+        worst = int(np.argmax(measured.vs_mp))
+        ok = bool(measured.vs_mp[worst] <= group.bound)
+        failed |= not ok
+        rows.append(
+            (
+                group.name,
+                str(len(measured.vs_mp)),
+                f"{measured.vs_mp[worst]:.2e}",
+                f"{np.max(measured.vs_scipy):.2e}",
+                f"{np.max(measured.scipy_vs_mp):.2e}",
+                f"{group.bound:.0e}",
+                "yes" if ok else "NO",
+            )
+        )
+        if args.verbose or not ok:
+            print(
+                f"{group.name}: worst {measured.vs_mp[worst]:.3e} at {measured.describe(worst)}",
+                file=sys.stderr,
+            )
+    elapsed = time.perf_counter() - start
+
+    if args.markdown:
+        lines = [
+            "| " + " | ".join(header) + " |",
+            "|" + "|".join(["---", "---:", "---:", "---:", "---:", "---:", ":---:"]) + "|",
+        ]
+        lines += ["| " + " | ".join(row) + " |" for row in rows]
+    else:
+        widths = [max(len(r[c]) for r in [header, *rows]) for c in range(len(header))]
+        fmt = "  ".join(f"{{:<{w}}}" if c == 0 else f"{{:>{w}}}" for c, w in enumerate(widths))
+        lines = [fmt.format(*header), fmt.format(*("-" * w for w in widths))]
+        lines += [fmt.format(*row) for row in rows]
+    lines.append("")
+    lines.append(
+        f"Errors are geodesic angles in rad (apply: |Δv|/|v|); mpmath at {ref.DPS} digits; "
+        f"seed {args.seed}; {elapsed:.0f} s."
+    )
+    table = "\n".join(lines)
+    print(table)
+    if args.output:
+        args.output.write_text(table + "\n", encoding="utf-8")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""The OpenAPI document: FastAPI's, plus the request models the routes read themselves."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+from pydantic import BaseModel
+from pydantic.json_schema import models_json_schema
+
+from .routes.common import REQUEST_MODELS
+from .schemas.problems import Problem
+
+DESCRIPTION = """\
+3D rotation computation and quaternion algebra.
+
+Rotations go in as quaternions, matrices, Euler angles, axis-angle or rotation
+vectors, each array optionally with one leading batch dimension; results come
+out in the representations you ask for. Conventions (component order, active
+and passive, intrinsic and extrinsic, output ranges, gimbal lock) are stated
+once in the project's README. Errors are RFC 9457 `application/problem+json`.
+"""
+
+
+def build_openapi(app: FastAPI) -> dict[str, Any]:
+    if app.openapi_schema is not None:
+        return app.openapi_schema
+    spec = get_openapi(
+        title=app.title, version=app.version, description=DESCRIPTION, routes=app.routes
+    )
+    models: list[type[BaseModel]] = [*REQUEST_MODELS, Problem]
+    _, definitions = models_json_schema(
+        [(model, "validation") for model in models],
+        ref_template="#/components/schemas/{model}",
+    )
+    schemas = spec.setdefault("components", {}).setdefault("schemas", {})
+    for name, schema in definitions.get("$defs", {}).items():
+        schemas.setdefault(name, schema)
+    app.openapi_schema = spec
+    return spec

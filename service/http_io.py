@@ -1,0 +1,91 @@
+"""Reading requests and writing responses, outside FastAPI's own body handling.
+
+FastAPI would read the body whole, parse it with ``json.loads`` (which takes
+NaN) and validate Python objects element by element. Here instead:
+
+1. the media type must be JSON (415 otherwise);
+2. the body is read as it streams in and refused (413) as soon as it passes
+   the limit, so an oversized request cannot make the process balloon;
+3. pydantic validates the raw bytes in one pass (``model_validate_json``,
+   its Rust JSON parser), with the contract's extra JSON rules checked by
+   :mod:`.json_checks` only where they can matter;
+4. results are serialised by orjson straight from numpy arrays.
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeVar
+
+import orjson
+from pydantic import BaseModel, ValidationError
+from starlette.concurrency import run_in_threadpool
+from starlette.requests import Request
+from starlette.responses import Response
+
+from .errors import ProblemError, problem_from_validation
+from .json_checks import MalformedJSONError, may_hold_long_number, strict_load
+
+Model = TypeVar("Model", bound=BaseModel)
+
+#: Bodies larger than this are parsed and computed in a worker thread, so a
+#: big batch does not stall the event loop; smaller ones are cheaper inline.
+INLINE_BODY_BYTES = 64 * 1024
+
+
+def require_json(request: Request) -> None:
+    media_type = request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
+    if media_type != "application/json":
+        shown = media_type or "none"
+        raise ProblemError(415, f"Content-Type must be application/json, got {shown}")
+
+
+async def read_body(request: Request, limit: int) -> bytes:
+    """The request body, or 413 once more than ``limit`` bytes have arrived."""
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > limit:
+        raise _too_large(limit)
+    chunks: list[bytes] = []
+    received = 0
+    async for chunk in request.stream():
+        received += len(chunk)
+        if received > limit:
+            raise _too_large(limit)
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def _too_large(limit: int) -> ProblemError:
+    return ProblemError(413, f"the request body is larger than the limit of {limit} bytes")
+
+
+def parse(model: type[Model], body: bytes) -> Model:
+    """Validate ``body`` against ``model``; 400 or 422 as a ProblemError."""
+    if may_hold_long_number(body):
+        try:
+            strict_load(body)
+        except MalformedJSONError as malformed:
+            raise ProblemError(400, str(malformed)) from None
+    try:
+        return model.model_validate_json(body)
+    except ValidationError as error:
+        raise problem_from_validation(error, body) from None
+
+
+def json_response(content: Any) -> Response:
+    return Response(
+        orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY),
+        media_type="application/json",
+    )
+
+
+async def handle(request: Request, model: type[Model], limit: int, compute: Any) -> Response:
+    """Read, validate, compute and answer; large bodies off the event loop."""
+    require_json(request)
+    body = await read_body(request, limit)
+
+    def work() -> Response:
+        return json_response(compute(parse(model, body)))
+
+    if len(body) <= INLINE_BODY_BYTES:
+        return work()
+    return await run_in_threadpool(work)

@@ -1,0 +1,1 @@
+"""Thin routers: request model -> adapters -> response. No math here."""

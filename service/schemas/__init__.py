@@ -1,0 +1,1 @@
+"""Pydantic request and response models: the one source of truth for the wire schema."""

@@ -1,0 +1,11 @@
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from .base import ResponseModel
+
+
+class Health(ResponseModel):
+    status: Literal["ok"] = Field(description="Always 'ok' while the process serves.")

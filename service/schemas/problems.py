@@ -1,0 +1,27 @@
+"""RFC 9457 problem details, as every error response carries them."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from .base import Omittable, ResponseModel
+
+
+class ProblemItem(ResponseModel):
+    pointer: str = Field(
+        description="RFC 6901 JSON pointer into the request body ('' is the whole body).",
+        examples=["/rotation/wxyz"],
+    )
+    detail: str = Field(
+        description="What is wrong there.", examples=["quaternion has norm 0, below 1e-12"]
+    )
+
+
+class Problem(ResponseModel):
+    type: str = Field(description="A URI naming the kind of problem.", examples=["about:blank"])
+    title: str = Field(description="Short summary of the kind of problem.")
+    status: int = Field(description="The HTTP status code, repeated.", examples=[422])
+    detail: str = Field(description="What went wrong with this request.")
+    errors: Omittable[list[ProblemItem]] = Field(
+        None, description="Each invalid value and where it is in the request; present on 422."
+    )
