@@ -12,7 +12,6 @@ from starlette.responses import Response
 
 from ..errors import PROBLEM_MEDIA_TYPE
 from ..http_io import handle
-from ..schemas.problems import Problem
 from ..settings import Settings
 
 Model = TypeVar("Model", bound=BaseModel)
@@ -23,22 +22,18 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     400: {
         "description": "Malformed JSON (syntax, NaN/Infinity, nesting > 64, number > 1000 chars).",
         "content": _PROBLEM_CONTENT,
-        "model": Problem,
     },
     413: {
         "description": "Body or a list longer than the configured limits.",
         "content": _PROBLEM_CONTENT,
-        "model": Problem,
     },
     415: {
         "description": "Content-Type is not application/json.",
         "content": _PROBLEM_CONTENT,
-        "model": Problem,
     },
     422: {
         "description": "Invalid values; errors[] points at each one.",
         "content": _PROBLEM_CONTENT,
-        "model": Problem,
     },
 }
 

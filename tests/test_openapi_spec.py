@@ -1,0 +1,32 @@
+"""The checked-in openapi/openapi.json is exactly what the app serves."""
+
+from __future__ import annotations
+
+import json
+
+from openapi.write_spec import SPEC_PATH, current_spec, render
+
+
+def test_checked_in_spec_matches_the_app() -> None:
+    served = render(current_spec())
+    checked_in = SPEC_PATH.read_text(encoding="utf-8")
+    assert checked_in == served, (
+        "openapi/openapi.json is stale: run `.venv/bin/python openapi/write_spec.py` and commit it"
+    )
+
+
+def test_every_v1_operation_declares_its_error_statuses() -> None:
+    spec = json.loads(SPEC_PATH.read_text(encoding="utf-8"))
+    for path, operations in spec["paths"].items():
+        if not path.startswith("/v1/"):
+            continue
+        for method, operation in operations.items():
+            assert method == "post", path
+            statuses = set(operation["responses"])
+            assert {"200", "400", "413", "415", "422"} <= statuses, (path, statuses)
+            for status in ("400", "413", "415", "422"):
+                content = operation["responses"][status]["content"]
+                assert list(content) == ["application/problem+json"], (path, status)
+            body = operation["requestBody"]["content"]["application/json"]["schema"]["$ref"]
+            name = body.rsplit("/", 1)[-1]
+            assert name in spec["components"]["schemas"], (path, name)
