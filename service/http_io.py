@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from typing import Any, TypeVar
 
+import numpy as np
 import orjson
 from pydantic import BaseModel, ValidationError
 from starlette.concurrency import run_in_threadpool
@@ -71,9 +72,44 @@ def parse(model: type[Model], body: bytes) -> Model:
         raise problem_from_validation(error, body) from None
 
 
+def _contiguous(value: Any) -> Any:
+    # orjson serialises only C-contiguous arrays natively (a transposed matrix is not).
+    if isinstance(value, np.ndarray):
+        return np.ascontiguousarray(value)
+    raise TypeError(f"cannot serialise {type(value).__name__}")
+
+
+def _non_finite_leaf(content: Any, path: tuple[str, ...] = ()) -> tuple[str, ...] | None:
+    """Where ``content`` holds a NaN or an infinity, if anywhere."""
+    if isinstance(content, dict):
+        for key, value in content.items():
+            found = _non_finite_leaf(value, (*path, key))
+            if found is not None:
+                return found
+        return None
+    if isinstance(content, np.ndarray) and content.dtype.kind == "f":
+        return None if np.isfinite(content).all() else path
+    if isinstance(content, float):
+        return None if np.isfinite(content) else path
+    return None
+
+
 def json_response(content: Any) -> Response:
+    """200 with ``content`` as JSON; a last guard keeps NaN and infinity off the wire.
+
+    The adapters check each result where they can say which input caused it;
+    this guard only catches what they did not foresee.
+    """
+    leaf = _non_finite_leaf(content)
+    if leaf is not None:
+        where = "/".join(leaf)
+        raise ProblemError(
+            422,
+            f"the result {where} is not finite in float64",
+            [{"pointer": "", "detail": f"the result {where} is not finite in float64"}],
+        )
     return Response(
-        orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY),
+        orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY, default=_contiguous),
         media_type="application/json",
     )
 
