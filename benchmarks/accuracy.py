@@ -287,14 +287,34 @@ def power_group(target: str, exponents: tuple[float, float]) -> Callable:
         got = core.power(q, rho)
         rotvec = Rotation.from_quat(q, scalar_first=True).as_rotvec()
         scipy_q = _scipy_quat(Rotation.from_rotvec(rotvec * rho[:, None]))
-        exact = [
-            ref.power(ref.from_quaternion(qq), r) for qq, r in zip(q, rho, strict=True)
-        ]
+        exact = [ref.power(ref.from_quaternion(qq), r) for qq, r in zip(q, rho, strict=True)]
         return Measured(
             *_q_errors(exact, got, scipy_q), lambda i: f"wxyz={_rows(q, i)} exponent={rho[i]!r}"
         )
 
     return run
+
+
+def power_large_exponent(rng: np.random.Generator, n: int) -> Measured:
+    """Exponents 1e3..1e6 in magnitude: beyond what float64 evaluation can keep to 1e-13."""
+    q = ref.quaternions_near(rng, n, "any")
+    rho = 10.0 ** rng.uniform(3, 6, size=n) * rng.choice([-1.0, 1.0], size=n)
+    got = core.power(q, rho)
+    rotvec = Rotation.from_quat(q, scalar_first=True).as_rotvec()
+    scipy_q = _scipy_quat(Rotation.from_rotvec(rotvec * rho[:, None]))
+    exact = [ref.power(ref.from_quaternion(qq), r) for qq, r in zip(q, rho, strict=True)]
+    return Measured(
+        *_q_errors(exact, got, scipy_q), lambda i: f"wxyz={_rows(q, i)} exponent={rho[i]!r}"
+    )
+
+
+def long_rotation_vector(rng: np.random.Generator, n: int) -> Measured:
+    """Rotation vectors of length 1e3..1e6 rad."""
+    vector = ref.axes(rng, n, unit=True) * 10.0 ** rng.uniform(3, 6, size=(n, 1))
+    got = core.quaternion_from_rotation_vector(vector)
+    scipy_q = _scipy_quat(Rotation.from_rotvec(vector))
+    exact = [ref.from_rotation_vector(v) for v in vector]
+    return Measured(*_q_errors(exact, got, scipy_q), lambda i: f"vector={_rows(vector, i)}")
 
 
 def apply_group(target: str, passive: bool) -> Callable[[np.random.Generator, int], Measured]:
@@ -317,7 +337,9 @@ def apply_group(target: str, passive: bool) -> Callable[[np.random.Generator, in
 
         sp_exact = [tuple(ref.exact(x) for x in row) for row in sp]
         return Measured(
-            rel(got, exact), rel(got, sp_exact), rel(sp, exact),
+            rel(got, exact),
+            rel(got, sp_exact),
+            rel(sp, exact),
             lambda i: f"wxyz={_rows(q, i)} v={_rows(v, i)}",
         )
 
@@ -359,6 +381,8 @@ GROUPS: list[Group] = [
     Group("power, near 0, exponent in [-4, 4]", BOUND, power_group("zero", (-4.0, 4.0))),
     Group("power, near π, exponent in [-4, 4]", BOUND, power_group("pi", (-4.0, 4.0))),
     Group("power, any, exponent in [-4, 4]", BOUND, power_group("any", (-4.0, 4.0))),
+    Group("power, exponent ±1e3..1e6 (beyond float64)", BOUND, power_large_exponent),
+    Group("rotation_vector in, length 1e3..1e6 rad", BOUND, long_rotation_vector),
     Group("apply, near 0 (|Δv|/|v|)", APPLY_BOUND, apply_group("zero", passive=False)),
     Group("apply, near π (|Δv|/|v|)", APPLY_BOUND, apply_group("pi", passive=False)),
     Group("apply, any, passive (|Δv|/|v|)", APPLY_BOUND, apply_group("any", passive=True)),

@@ -128,9 +128,13 @@ def canonical(q: Sequence[Mpf]) -> Quat:
 # --- exact rotations from each input representation ---------------------------
 
 
+def radians(x: float) -> Mpf:
+    """The contract's degrees-to-radians: float64(x·π/180), the exact product rounded once."""
+    return exact(float(exact(x) * ctx.pi / 180))
+
+
 def _angle(angle: float, degrees: bool) -> Mpf:
-    a = exact(angle)
-    return a * ctx.pi / 180 if degrees else a
+    return radians(angle) if degrees else exact(angle)
 
 
 def from_quaternion(q: Any) -> Quat:
@@ -150,7 +154,7 @@ def from_rotation_vector(vector: Any, *, degrees: bool = False) -> Quat:
     """Rotation by |r| about r/|r|; the identity for r = 0."""
     r = exact_vector(vector, 3)
     if degrees:
-        r = tuple(v * ctx.pi / 180 for v in r)
+        r = tuple(radians(float(v)) for v in r)
     theta = norm(r)
     if theta == 0:
         return (_ONE, _ZERO, _ZERO, _ZERO)
@@ -228,8 +232,7 @@ def polar_factor(m: Any, *, max_iterations: int = 100) -> Mat3:
         cof = _cofactor(x)
         inv_scale = _ONE / (gamma * det)  # (γX)⁻ᵀ = X⁻ᵀ / γ = C / (γ det X)
         new = tuple(
-            tuple((gamma * x[r][c] + cof[r][c] * inv_scale) / 2 for c in range(3))
-            for r in range(3)
+            tuple((gamma * x[r][c] + cof[r][c] * inv_scale) / 2 for c in range(3)) for r in range(3)
         )
         change = max(abs(new[r][c] - x[r][c]) for r in range(3) for c in range(3))
         x = new  # type: ignore[assignment]
@@ -335,14 +338,19 @@ def euler_error(exact_q: Quat, sequence: str, angles: Any, *, intrinsic: bool) -
     return float(angle_between(exact_q, from_euler(sequence, angles, intrinsic=intrinsic)))
 
 
+def vector_distance(exact_v: Sequence[Mpf], v: Any) -> Mpf:
+    """|v − exact_v| of a float64 vector, as a context number (no underflow)."""
+    got = exact_vector(v, 3)
+    return norm([g - e for g, e in zip(got, exact_v, strict=True)])
+
+
 def vector_error(exact_v: Sequence[Mpf], v: Any) -> float:
     """|v − exact_v| / |exact_v| of a float64 vector (0 if both are 0).
 
     For a rotated vector |exact_v| is the length of the input vector, so this
     is the error relative to |v|, whatever the scale (1e-300 or 1e300).
     """
-    got = exact_vector(v, 3)
-    difference = norm([g - e for g, e in zip(got, exact_v, strict=True)])
+    difference = vector_distance(exact_v, v)
     size = norm(exact_v)
     if size == 0:
         return 0.0 if difference == 0 else float("inf")

@@ -1,0 +1,419 @@
+"""Numerical accuracy of the core against the mpmath reference (``tests/reference.py``).
+
+The requirement: the rotation a result describes is within 1e-13 rad (geodesic
+angle) of the exact rotation of the float64 input, for every input, and Euler
+output angles reproduce the rotation to 1e-12 rad. These tests aim at the
+near-singular inputs where a naive formula loses digits: angles within
+1e-12..1e-6 of 0 and of π, Euler middle angles at and near gimbal lock,
+matrices with 1e-9 noise (exact answer: their orthogonal polar factor),
+quaternions of norm 1e-10..1e10, and compose, power and apply on such
+rotations.
+
+Inputs are deterministic: fixed grids of the hardest points first, then a
+numpy Generator seeded from the test's name, plus one hypothesis test with
+``derandomize=True``. Each test evaluates the core on the whole batch, then
+measures every item against the reference and reports the worst one.
+``benchmarks/accuracy.py`` runs the same families on larger samples.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from service import core
+from tests import reference as ref
+
+BOUND = 1e-13  # rad, geodesic
+EULER_BOUND = 1e-12  # rad: Euler output angles reproduce the rotation
+APPLY_BOUND = 2e-15  # |Δv| / |v|
+#: Results in the subnormal range can only be as exact as their spacing, 2^-1074
+#: per component; apply is allowed that much absolute error on top.
+SUBNORMAL_FLOOR = 2.0**-1072
+
+N = 240  # inputs per parametrised case: moderate, the whole module runs in seconds
+
+CONVENTIONS = [(seq, intrinsic) for seq in ref.SEQUENCES for intrinsic in (True, False)]
+TARGETS = ("zero", "pi")
+
+
+@pytest.fixture
+def rng(request: pytest.FixtureRequest) -> np.random.Generator:
+    """A generator seeded from the test's id: deterministic, different per case."""
+    return np.random.default_rng(zlib.crc32(request.node.nodeid.encode()))
+
+
+def assert_worst_within(
+    errors: Sequence[float], bound: float, describe: Callable[[int], str], what: str = "error"
+) -> None:
+    errors = np.asarray(errors, dtype=np.float64)
+    worst = int(np.argmax(errors))
+    assert errors[worst] <= bound, (
+        f"worst {what} {errors[worst]:.3e} exceeds {bound:.0e} "
+        f"({int(np.sum(errors > bound))} of {len(errors)} inputs) at {describe(worst)}"
+    )
+
+
+def show(a: np.ndarray, i: int) -> str:
+    return np.array2string(np.asarray(a)[i], precision=17, separator=", ")
+
+
+def described_errors(exact: Sequence[ref.Quat], described: Sequence[ref.Quat]) -> list[float]:
+    return [float(ref.angle_between(e, d)) for e, d in zip(exact, described, strict=True)]
+
+
+# --- the reference itself ------------------------------------------------------------
+# The reference is checked independently of the core: against scipy on generic
+# inputs (conventions), against mpmath's SVD (polar factor), and against
+# closed forms (geodesic angle).
+
+
+def test_reference_geodesic_angle_is_the_rotation_angle() -> None:
+    for angle in (1e-300, 1e-12, 1e-6, 1.0, 3.0, np.pi - 1e-9):
+        for axis in ([1.0, 0.0, 0.0], [1.0, -2.0, 3.0]):
+            q = ref.from_axis_angle(axis, angle)
+            identity = ref.from_quaternion([1.0, 0.0, 0.0, 0.0])
+            got = ref.angle_between(identity, q)
+            assert abs(got - ref.exact(angle)) <= ref.exact(angle) * ref.ctx.mpf(10) ** -35
+            # ±q are the same rotation.
+            assert ref.angle_between(q, tuple(-c for c in q)) < ref.ctx.mpf(10) ** (5 - ref.DPS)
+
+
+def test_reference_polar_factor_matches_mpmath_svd() -> None:
+    gen = np.random.default_rng(7)
+    ctx = ref.ctx
+    for noise in (1e-9, 1e-3, 0.3):
+        for m in ref.noisy_matrices(gen, 3, noise):
+            p = ref.polar_factor(m)
+            u, _, v = ctx.svd_r(ctx.matrix(m.tolist()))
+            q = u * v
+            worst = max(abs(q[r, c] - p[r][c]) for r in range(3) for c in range(3))
+            assert worst < ctx.mpf(10) ** (10 - ref.DPS)
+
+
+def test_reference_agrees_with_scipy_on_generic_inputs() -> None:
+    """Same conventions as scipy (which has ~1e-15 rad accuracy on generic inputs)."""
+    gen = np.random.default_rng(11)
+    tol = 1e-14
+    for _ in range(5):
+        axis, angle = gen.normal(size=3), gen.uniform(-4, 4)
+        r = Rotation.from_rotvec(axis / np.linalg.norm(axis) * angle)
+        assert (
+            ref.quaternion_error(ref.from_axis_angle(axis, angle), r.as_quat(scalar_first=True))
+            < tol
+        )
+        v = gen.normal(size=3)
+        r = Rotation.from_rotvec(v)
+        assert ref.quaternion_error(ref.from_rotation_vector(v), r.as_quat(scalar_first=True)) < tol
+        exact = ref.from_quaternion(r.as_quat(scalar_first=True))
+        assert ref.matrix_error(exact, r.as_matrix()) < tol
+        assert ref.matrix_error(exact, r.as_matrix().T, passive=True) < tol
+        assert ref.vector_error(ref.rotate(exact, v), r.apply(v)) < tol
+        assert ref.vector_error(ref.rotate(exact, v, passive=True), r.inv().apply(v)) < tol
+        rho = gen.uniform(-3, 3)
+        powered = Rotation.from_rotvec(r.as_rotvec() * rho).as_quat(scalar_first=True)
+        assert ref.quaternion_error(ref.power(exact, rho), powered) < tol
+        s = Rotation.random(rng=gen)
+        for intrinsic, both in ((False, s * r), (True, r * s)):
+            composed = ref.compose(
+                [exact, ref.from_quaternion(s.as_quat(scalar_first=True))], intrinsic=intrinsic
+            )
+            assert ref.quaternion_error(composed, both.as_quat(scalar_first=True)) < tol
+    for seq, intrinsic in CONVENTIONS:
+        angles = gen.uniform(-3, 3, size=3)
+        r = Rotation.from_euler(seq.upper() if intrinsic else seq, angles)
+        q = ref.from_euler(seq, angles, intrinsic=intrinsic)
+        assert ref.quaternion_error(q, r.as_quat(scalar_first=True)) < tol
+    # Degrees, as the contract defines them: float64(x·π/180).
+    assert ref.radians(180.0) == ref.exact(np.pi)
+    assert (
+        ref.quaternion_error(
+            ref.from_axis_angle([0, 0, 1], 90.0, degrees=True), [np.sqrt(0.5), 0, 0, np.sqrt(0.5)]
+        )
+        < tol
+    )
+
+
+# --- axis-angle and rotation vector input ---------------------------------------------
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_axis_angle_input_near_singular(rng: np.random.Generator, target: str) -> None:
+    axis = ref.axes(rng, N)
+    angle = ref.angles_near(rng, N, target)
+    got = core.quaternion_from_axis_angle(axis, angle)
+    errors = [
+        ref.quaternion_error(ref.from_axis_angle(a, t), g)
+        for a, t, g in zip(axis, angle, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"axis={show(axis, i)} angle={angle[i]!r}")
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_rotation_vector_input_near_singular(rng: np.random.Generator, target: str) -> None:
+    vector = ref.axes(rng, N, unit=True) * ref.angles_near(rng, N, target)[:, None]
+    # Tiny components, down to subnormals, in the direction of a near-0 rotation.
+    if target == "zero":
+        vector[-4:] = [[1e-300, 0, 0], [5e-324, -5e-324, 0], [1e-160, 1e-170, 3e-165], [0, 0, 0]]
+    got = core.quaternion_from_rotation_vector(vector)
+    errors = [
+        ref.quaternion_error(ref.from_rotation_vector(v), g)
+        for v, g in zip(vector, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"vector={show(vector, i)}")
+
+
+# --- axis-angle, rotation vector and matrix output (round trips) -------------------------
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_axis_angle_output_near_singular(rng: np.random.Generator, target: str) -> None:
+    raw = ref.scaled_quaternions(rng, N, target)
+    axis, angle = core.axis_angle_from_quaternion(core.quaternion_from_wxyz(raw))
+    assert np.all((angle >= 0) & (angle <= np.pi))
+    exact = [ref.from_quaternion(q) for q in raw]
+    errors = described_errors(
+        exact, [ref.from_axis_angle(a, t) for a, t in zip(axis, angle, strict=True)]
+    )
+    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(raw, i)} -> {axis[i]}, {angle[i]!r}")
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_rotation_vector_output_near_singular(rng: np.random.Generator, target: str) -> None:
+    raw = ref.scaled_quaternions(rng, N, target)
+    vector = core.rotation_vector_from_quaternion(core.quaternion_from_wxyz(raw))
+    exact = [ref.from_quaternion(q) for q in raw]
+    errors = described_errors(exact, [ref.from_rotation_vector(v) for v in vector])
+    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(raw, i)} -> {show(vector, i)}")
+
+
+@pytest.mark.parametrize("target", TARGETS)
+def test_matrix_output_near_singular(rng: np.random.Generator, target: str) -> None:
+    raw = ref.scaled_quaternions(rng, N // 2, target)
+    m = core.matrix_from_quaternion(core.quaternion_from_wxyz(raw))
+    errors = [ref.matrix_error(ref.from_quaternion(q), mm) for q, mm in zip(raw, m, strict=True)]
+    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(raw, i)}")
+
+
+# --- Euler angles at and near gimbal lock -----------------------------------------------
+
+
+@pytest.mark.parametrize(("sequence", "intrinsic"), CONVENTIONS)
+def test_euler_input_at_gimbal_lock(
+    rng: np.random.Generator, sequence: str, intrinsic: bool
+) -> None:
+    angles = ref.euler_lock_angles(rng, 100, sequence)
+    got = core.quaternion_from_euler(sequence, angles, intrinsic=intrinsic)
+    errors = [
+        ref.quaternion_error(ref.from_euler(sequence, a, intrinsic=intrinsic), g)
+        for a, g in zip(angles, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"angles={show(angles, i)}")
+
+
+@pytest.mark.parametrize(("sequence", "intrinsic"), CONVENTIONS)
+def test_euler_output_reproduces_rotation_at_gimbal_lock(
+    rng: np.random.Generator, sequence: str, intrinsic: bool
+) -> None:
+    # Rotations at and near gimbal lock for this very convention (exact, then
+    # rounded), and a few near 0 and π.
+    angles = ref.euler_lock_angles(rng, 100, sequence)
+    q = np.concatenate(
+        [
+            [ref.to_float(ref.from_euler(sequence, a, intrinsic=intrinsic)) for a in angles],
+            ref.quaternions_near(rng, 10, "zero"),
+            ref.quaternions_near(rng, 10, "pi"),
+        ]
+    )
+    out, _ = core.euler_from_quaternion(q, sequence, intrinsic=intrinsic)
+    errors = [
+        ref.euler_error(ref.from_quaternion(qq), sequence, a, intrinsic=intrinsic)
+        for qq, a in zip(q, out, strict=True)
+    ]
+    assert_worst_within(errors, EULER_BOUND, lambda i: f"wxyz={show(q, i)} -> {show(out, i)}")
+
+
+# --- matrices with noise --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("target", ["any", "zero", "pi"])
+@pytest.mark.parametrize("passive", [False, True])
+def test_matrix_with_noise_gives_polar_factor(
+    rng: np.random.Generator, target: str, passive: bool
+) -> None:
+    m = ref.noisy_matrices(rng, N // 2, 1e-9, target)
+    got = core.quaternion_from_matrix(m, passive=passive)
+    errors = [
+        ref.quaternion_error(ref.from_matrix(mm, passive=passive), g)
+        for mm, g in zip(m, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"matrix={show(m.reshape(-1, 9), i)}")
+
+
+@pytest.mark.parametrize("noise", [1e-6, 1e-3, 0.1])
+def test_orthonormalized_matrix_gives_polar_factor(rng: np.random.Generator, noise: float) -> None:
+    m = ref.noisy_matrices(rng, N // 4, noise, "pi") * 10.0 ** rng.uniform(
+        -5, 5, size=(N // 4, 1, 1)
+    )
+    got = core.quaternion_from_matrix(m, orthonormalize=True)
+    errors = [ref.quaternion_error(ref.from_matrix(mm), g) for mm, g in zip(m, got, strict=True)]
+    assert_worst_within(errors, BOUND, lambda i: f"matrix={show(m.reshape(-1, 9), i)}")
+
+
+# --- quaternions of any norm ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("target", ["any", "zero", "pi"])
+def test_quaternion_input_of_any_norm(rng: np.random.Generator, target: str) -> None:
+    raw = ref.scaled_quaternions(rng, N, target)
+    got = core.quaternion_from_wxyz(raw)
+    got_xyzw = core.quaternion_from_xyzw(np.roll(raw, -1, axis=1))
+    errors = [
+        max(
+            ref.quaternion_error(ref.from_quaternion(q), g),
+            ref.quaternion_error(ref.from_quaternion(q), h),
+        )
+        for q, g, h in zip(raw, got, got_xyzw, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(raw, i)}")
+    # The result is a unit quaternion to float64 precision.
+    assert np.max(np.abs(np.linalg.norm(got, axis=1) - 1)) < 4e-16
+
+
+# --- operations -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("intrinsic", [False, True])
+@pytest.mark.parametrize("length", [1, 2, 3, 7, 32])
+def test_compose(rng: np.random.Generator, intrinsic: bool, length: int) -> None:
+    k = 30
+    kinds = [("any", "zero", "pi")[i % 3] for i in range(length)]
+    factors = np.stack([ref.quaternions_near(rng, k, kind) for kind in kinds])
+    got = core.compose(factors, intrinsic=intrinsic)
+    errors = [
+        ref.quaternion_error(
+            ref.compose([ref.from_quaternion(f) for f in factors[:, i]], intrinsic=intrinsic),
+            got[i],
+        )
+        for i in range(k)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"factors={factors[:, i].tolist()}")
+
+
+@pytest.mark.parametrize("target", ["any", "zero", "pi"])
+def test_power(rng: np.random.Generator, target: str) -> None:
+    q = ref.quaternions_near(rng, N, target)
+    rho = rng.uniform(-4, 4, size=N)
+    rho[:8] = [0.0, -0.0, 1.0, -1.0, 0.5, 2.0, 1e-9, -3.5]
+    got = core.power(q, rho)
+    errors = [
+        ref.quaternion_error(ref.power(ref.from_quaternion(qq), r), g)
+        for qq, r, g in zip(q, rho, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(q, i)} exponent={rho[i]!r}")
+
+
+@pytest.mark.parametrize("target", ["any", "zero", "pi"])
+@pytest.mark.parametrize("passive", [False, True])
+def test_apply(rng: np.random.Generator, target: str, passive: bool) -> None:
+    """|Δv| <= 2e-15 |v| (plus the subnormal spacing, for results below the normal range)."""
+    q = ref.quaternions_near(rng, N, target)
+    v = rng.normal(size=(N, 3)) * 10.0 ** rng.uniform(-300, 300, size=(N, 1))
+    v[:8] = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1e308, -1e307, 5e307],
+        [1e-200, 1e200, 0.0],
+        [1e-310, 3e-310, -2e-315],
+        [5e-324, 0.0, 0.0],
+        [0.0, 0.0, 0.0],
+    ]
+    got = core.apply(q, v, passive=passive)
+    single = core.apply(q[0], v, passive=passive)  # one rotation, many vectors (BLAS path)
+    floor = ref.exact(SUBNORMAL_FLOOR)
+    errors = []
+    for qq, vv, g, s in zip(q, v, got, single, strict=True):
+        size = ref.norm(ref.exact_vector(vv, 3))
+        allowed = ref.exact(APPLY_BOUND) * size + floor
+        exact = ref.rotate(ref.from_quaternion(qq), vv, passive=passive)
+        exact0 = ref.rotate(ref.from_quaternion(q[0]), vv, passive=passive)
+        errors.append(
+            float(max(ref.vector_distance(exact, g), ref.vector_distance(exact0, s)) / allowed)
+        )
+    assert_worst_within(
+        errors, 1.0, lambda i: f"wxyz={show(q, i)} v={show(v, i)}", "error / allowed error"
+    )
+
+
+# --- inputs outside the near-singular families: large angles and exponents -----------------
+# The requirement holds "for every input". These two cases are ill-conditioned in
+# float64 (the result angle is exponent × θ, or |r|, before reduction mod 2π, and
+# one ulp of it is already more than 1e-13 rad past ~500 rad), so meeting it needs
+# extra precision (double-double) in the core; see the accuracy report.
+
+
+def test_power_with_large_exponent(rng: np.random.Generator) -> None:
+    q = ref.quaternions_near(rng, 40, "any")
+    rho = 10.0 ** rng.uniform(3, 6, size=40) * rng.choice([-1.0, 1.0], size=40)
+    got = core.power(q, rho)
+    errors = [
+        ref.quaternion_error(ref.power(ref.from_quaternion(qq), r), g)
+        for qq, r, g in zip(q, rho, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(q, i)} exponent={rho[i]!r}")
+
+
+def test_long_rotation_vector(rng: np.random.Generator) -> None:
+    vector = ref.axes(rng, 40, unit=True) * 10.0 ** rng.uniform(3, 6, size=(40, 1))
+    got = core.quaternion_from_rotation_vector(vector)
+    errors = [
+        ref.quaternion_error(ref.from_rotation_vector(v), g)
+        for v, g in zip(vector, got, strict=True)
+    ]
+    assert_worst_within(errors, BOUND, lambda i: f"vector={show(vector, i)}")
+
+
+# --- a deterministic fuzz over whole quaternions ----------------------------------------
+
+_component = st.one_of(
+    st.floats(-1.0, 1.0),
+    st.sampled_from([0.0, -0.0, 1.0, -1.0, 1e-12, -1e-12, 1e-6, -1e-6, 1e-9, 0.5]),
+)
+
+
+@settings(derandomize=True, max_examples=600, deadline=None, database=None)
+@given(
+    q=st.lists(_component, min_size=4, max_size=4),
+    scale=st.sampled_from([1e-10, 1e-5, 1.0, 3.0, 1e5, 1e10]),
+    convention=st.sampled_from(CONVENTIONS),
+)
+def test_any_quaternion_round_trips(
+    q: list[float], scale: float, convention: tuple[str, bool]
+) -> None:
+    raw = np.array(q) * scale
+    if not np.linalg.norm(raw) >= 1e-10:
+        raw = np.array([1e-10, 0.0, 0.0, 0.0])
+    exact = ref.from_quaternion(raw)
+    unit = core.quaternion_from_wxyz(raw)
+    assert ref.quaternion_error(exact, unit) <= BOUND
+    axis, angle = core.axis_angle_from_quaternion(unit)
+    assert ref.axis_angle_error(exact, axis, float(angle)) <= BOUND
+    assert ref.rotation_vector_error(exact, core.rotation_vector_from_quaternion(unit)) <= BOUND
+    assert ref.matrix_error(exact, core.matrix_from_quaternion(unit)) <= BOUND
+    sequence, intrinsic = convention
+    angles, _ = core.euler_from_quaternion(unit, sequence, intrinsic=intrinsic)
+    assert ref.euler_error(exact, sequence, angles, intrinsic=intrinsic) <= EULER_BOUND
+    # And back: Euler angles -> quaternion, matrix -> quaternion.
+    again = core.quaternion_from_euler(sequence, angles, intrinsic=intrinsic)
+    assert (
+        ref.quaternion_error(ref.from_euler(sequence, angles, intrinsic=intrinsic), again) <= BOUND
+    )
+    m = core.matrix_from_quaternion(unit)
+    assert ref.quaternion_error(ref.from_matrix(m), core.quaternion_from_matrix(m)) <= BOUND
