@@ -45,6 +45,10 @@ from tests import reference as ref
 BOUND = 1e-13
 EULER_BOUND = 1e-12
 APPLY_BOUND = 2e-15  # relative to |v|, not an angle
+#: A power's angle error grows with the exponent: ρ times the float64 rounding
+#: of the input's angle (any float64 method; see README "Accuracy"). The README
+#: documents 1e-13 + 1.4e-15·|ρ| rad; this group's |ρ| reaches 1e6.
+POWER_LARGE_BOUND = 1e-13 + 1.4e-15 * 1e6
 
 
 @dataclass
@@ -381,7 +385,7 @@ GROUPS: list[Group] = [
     Group("power, near 0, exponent in [-4, 4]", BOUND, power_group("zero", (-4.0, 4.0))),
     Group("power, near π, exponent in [-4, 4]", BOUND, power_group("pi", (-4.0, 4.0))),
     Group("power, any, exponent in [-4, 4]", BOUND, power_group("any", (-4.0, 4.0))),
-    Group("power, exponent ±1e3..1e6 (beyond float64)", BOUND, power_large_exponent),
+    Group("power, exponent ±1e3..1e6 (conditioned)", POWER_LARGE_BOUND, power_large_exponent),
     Group("rotation_vector in, length 1e3..1e6 rad", BOUND, long_rotation_vector),
     Group("apply, near 0 (|Δv|/|v|)", APPLY_BOUND, apply_group("zero", passive=False)),
     Group("apply, near π (|Δv|/|v|)", APPLY_BOUND, apply_group("pi", passive=False)),

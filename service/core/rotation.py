@@ -190,16 +190,81 @@ def quaternion_from_axis_angle(
     return np.concatenate((np.cos(half)[..., None], np.sin(half)[..., None] * unit), axis=-1)
 
 
+def _two_sum(a: FloatArray, b: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """a + b = s + e exactly (Knuth's TwoSum)."""
+    s = a + b
+    b_virtual = s - a
+    return s, (a - (s - b_virtual)) + (b - b_virtual)
+
+
+_VELTKAMP = 134217729.0  # 2**27 + 1: splits a double into two 26-bit halves
+
+
+def _two_square(a: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """a² = p + e exactly (Dekker's product with Veltkamp's split), for |a| < 2**996."""
+    p = a * a
+    c = _VELTKAMP * a
+    high = c - (c - a)
+    low = a - high
+    return p, ((high * high - p) + 2 * high * low) + low * low
+
+
+def _half_length_double_double(
+    vectors: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(hi, lo, u): |v|/2 as the unevaluated sum hi + lo (about 2**-104 relative), and v/|v|.
+
+    A long rotation vector's angle must be known beyond float64 before it is
+    halved and reduced mod 2π: one ulp of a 1e6 rad angle is 1e-10 rad. Rows
+    are scaled by a power of two first (exact), so squares cannot overflow and
+    even |v| above the float64 range gives a finite half-length.
+    """
+    largest = np.max(np.abs(vectors), axis=-1)
+    exponent = np.frexp(np.where(largest > 0, largest, 1.0))[1]
+    scaled = np.ldexp(vectors, -exponent[..., None])
+    total, total_low = _two_square(scaled[..., 0])
+    for k in (1, 2):
+        square, square_low = _two_square(scaled[..., k])
+        total, carry = _two_sum(total, square)
+        total_low = total_low + square_low + carry
+    high = np.sqrt(total)
+    high_squared, high_squared_low = _two_square(high)
+    safe = np.where(high > 0, high, 1.0)
+    low = ((total - high_squared) - high_squared_low + total_low) / (2 * safe)
+    unit = scaled / safe[..., None]
+    return np.ldexp(high, exponent - 1), np.ldexp(low, exponent - 1), unit
+
+
+#: Below this angle (rad) the float64 length is exact enough (error < 2e-16 rad);
+#: above it, the double-double length is used.
+_LONG_ROTATION_VECTOR = 1.0
+
+
 def quaternion_from_rotation_vector(vector: FloatArray, *, degrees: bool = False) -> FloatArray:
     """Unit quaternion of a rotation vector (direction = axis, length = angle).
 
-    q = (cos(θ/2), r · ½ sinc(θ/2)): the stable sinc keeps this exact as θ → 0,
-    where the direction of r is ill-defined but r/2 is not.
+    Short vectors: q = (cos(θ/2), r · ½ sinc(θ/2)), the stable sinc keeping this
+    exact as θ → 0, where the direction of r is ill-defined but r/2 is not.
+    Long vectors: θ in double-double (see :func:`_length_double_double`), then
+    cos and sin of θ/2 = h + l by the angle-sum formulas, so the result stays
+    within 1e-13 rad of exact for lengths up to about 1e18 rad.
     """
     r = np.asarray(vector) * (RADIANS_PER_DEGREE if degrees else 1.0)
-    theta = vector_norm(r)
-    half = theta / 2
-    return np.concatenate((np.cos(half)[..., None], (0.5 * sinc(half))[..., None] * r), axis=-1)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflowed rows take the long path
+        half = vector_norm(r) / 2
+        short = np.concatenate(
+            (np.cos(half)[..., None], (0.5 * sinc(half))[..., None] * r), axis=-1
+        )
+    long = ~(half <= _LONG_ROTATION_VECTOR / 2)
+    if not np.any(long):
+        return short
+    half_high, half_low, unit = _half_length_double_double(r)
+    cos_high, sin_high = np.cos(half_high), np.sin(half_high)
+    cos_low, sin_low = np.cos(half_low), np.sin(half_low)
+    w = cos_high * cos_low - sin_high * sin_low
+    s = sin_high * cos_low + cos_high * sin_low
+    precise = np.concatenate((w[..., None], s[..., None] * unit), axis=-1)
+    return np.asarray(np.where(long[..., None], precise, short))
 
 
 def axis_angle_from_quaternion(q: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -360,14 +360,22 @@ def test_apply(rng: np.random.Generator, target: str, passive: bool) -> None:
 
 
 def test_power_with_large_exponent(rng: np.random.Generator) -> None:
+    """The documented bound: 1e-13 + 1.4e-15·|ρ| rad.
+
+    The float64 angle of q is off by up to an ulp, and ρ multiplies that;
+    no float64 method avoids it (scipy is as far off). Errors are measured
+    relative to that bound, so 1 is the limit.
+    """
     q = ref.quaternions_near(rng, 40, "any")
     rho = 10.0 ** rng.uniform(3, 6, size=40) * rng.choice([-1.0, 1.0], size=40)
     got = core.power(q, rho)
     errors = [
-        ref.quaternion_error(ref.power(ref.from_quaternion(qq), r), g)
+        ref.quaternion_error(ref.power(ref.from_quaternion(qq), r), g) / (BOUND + 1.4e-15 * abs(r))
         for qq, r, g in zip(q, rho, got, strict=True)
     ]
-    assert_worst_within(errors, BOUND, lambda i: f"wxyz={show(q, i)} exponent={rho[i]!r}")
+    assert_worst_within(
+        errors, 1.0, lambda i: f"wxyz={show(q, i)} exponent={rho[i]!r}", "error / bound"
+    )
 
 
 def test_long_rotation_vector(rng: np.random.Generator) -> None:
