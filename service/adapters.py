@@ -221,7 +221,7 @@ def _is_batched(rotation: RotationModel) -> bool:
         node = value
         for _ in range(depth):
             node = node[0]
-        if isinstance(node, list):
+        if isinstance(node, list | tuple):
             return True
     return False
 
@@ -364,7 +364,7 @@ def _quaternion_values(
 
 def _is_batched_value(value: qs.QuaternionValue) -> bool:
     data = value.wxyz if value.wxyz is not None else value.xyzw
-    return data is not None and isinstance(data[0], list)
+    return data is not None and isinstance(data[0], list | tuple)
 
 
 def _quaternion_out(q: FloatArray, order: str, path: Path, operation: str) -> dict[str, Any]:

@@ -110,10 +110,13 @@ def _located(loc: tuple[str | int, ...], document: Any) -> list[str | int]:
                 node = node.get(part)
                 tag_used = False
             continue
-        if isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
-            path.append(part)
-            node = node[part]
-            tag_used = False
+        if isinstance(node, list) and isinstance(part, int):
+            if 0 <= part < len(node):
+                path.append(part)
+                node = node[part]
+                tag_used = False
+            elif last:
+                path.append(part)  # the missing item of a short array
             continue
         # A union tag at a list or scalar, or an index past the end of a short list.
     return path
@@ -122,7 +125,11 @@ def _located(loc: tuple[str | int, ...], document: Any) -> list[str | int]:
 def _describe(error: Any) -> str:
     kind = error["type"]
     ctx = error.get("ctx") or {}
+    if error.get("input", ...) is None and kind != "missing":
+        return "null is not a valid value; omit the field for its default"
     if kind == "missing":
+        if isinstance(error["loc"][-1], int):
+            return "required item is missing: the array is too short"
         return "required field is missing"
     if kind == "extra_forbidden":
         return f"unknown field {error['loc'][-1]!r}"
@@ -131,7 +138,9 @@ def _describe(error: Any) -> str:
     if kind in ("too_short", "too_long"):
         # Every other length limit in the schema is a fixed size (4, 3, 3×3).
         expected = ctx.get("min_length", ctx.get("max_length"))
-        return f"must have exactly {expected} items, got {ctx.get('actual_length')}"
+        actual = ctx.get("actual_length")
+        got = f", got {actual}" if actual is not None else ""
+        return f"must have exactly {expected} items{got}"
     if kind == "finite_number":
         return "number is outside the float64 range"
     if kind in ("float_type", "float_parsing"):

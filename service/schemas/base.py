@@ -9,18 +9,16 @@ client meant, not from every alternative.
 
 from __future__ import annotations
 
-from typing import Annotated, Any, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any
 
 from pydantic import (
     BaseModel,
-    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
-    GetJsonSchemaHandler,
+    TypeAdapter,
+    WithJsonSchema,
 )
-from pydantic.json_schema import JsonSchemaValue
-from pydantic_core import CoreSchema
 
 
 class StrictModel(BaseModel):
@@ -53,43 +51,46 @@ def batch_discriminator(item_depth: int) -> Any:
     return Discriminator(discriminate)
 
 
-def _reject_null(value: Any) -> Any:
-    if value is None:
-        raise ValueError("null is not a valid value; omit the field instead")
-    return value
-
-
-class _OmitNullFromSchema:
-    """Documents an optional field as "may be omitted", not as "may be null"."""
-
-    def __get_pydantic_json_schema__(
-        self, core_schema: CoreSchema, handler: GetJsonSchemaHandler
-    ) -> JsonSchemaValue:
-        schema = handler(core_schema)
-        options = schema.get("anyOf")
-        if options is not None:
-            rest = [option for option in options if option.get("type") != "null"]
-            if len(rest) == 1:
-                schema.pop("anyOf")
-                schema = {**rest[0], **schema}
-            else:
-                schema["anyOf"] = rest
-        return schema
-
-
 def _drop_default(schema: dict[str, Any]) -> None:
     # An omitted field means "not given"; there is no default value to document.
     schema.pop("default", None)
 
 
-T = TypeVar("T")
+def fixed_size(length: int, description: str, item: Any = float) -> WithJsonSchema:
+    """The JSON schema of a fixed-size tuple: an array of ``length`` items."""
+    items = {"type": "number"} if item is float else TypeAdapter(item).json_schema()
+    return WithJsonSchema(
+        {
+            "type": "array",
+            "items": items,
+            "minItems": length,
+            "maxItems": length,
+            "description": description,
+        }
+    )
 
-#: An optional field without a default value: omit it, never send null. Held
-#: as ``T | None`` internally (None meaning omitted); a literal null on the
-#: wire is rejected before ``T`` is validated. Use with ``= Field(None, ...)``.
-Omittable = Annotated[
-    T | None,
-    BeforeValidator(_reject_null),
-    _OmitNullFromSchema(),
-    Field(json_schema_extra=_drop_default),
+
+__all__ = [
+    "Omittable",
+    "ResponseModel",
+    "StrictModel",
+    "batch_discriminator",
+    "fixed_size",
 ]
+
+
+if TYPE_CHECKING:
+    from typing import Optional as Omittable
+else:
+
+    class Omittable:
+        """An optional field without a default value: omit it, never send null.
+
+        ``Omittable[X]`` validates as ``X`` alone, so a literal null is rejected
+        like any other wrong type, while an omitted field is None (pydantic does
+        not validate defaults); the spec shows neither null nor a default.
+        Type checkers see ``X | None``. Use with ``= Field(None, ...)``.
+        """
+
+        def __class_getitem__(cls, kind: Any) -> Any:
+            return Annotated[kind, Field(json_schema_extra=_drop_default)]

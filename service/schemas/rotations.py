@@ -10,13 +10,14 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field, Tag, model_validator
 
-from .base import Omittable, ResponseModel, StrictModel, batch_discriminator
+from .base import Omittable, ResponseModel, StrictModel, batch_discriminator, fixed_size
 
-Quat4 = Annotated[list[float], Field(min_length=4, max_length=4, description="Four numbers.")]
-Vec3 = Annotated[list[float], Field(min_length=3, max_length=3, description="x, y, z.")]
-Matrix3 = Annotated[
-    list[Vec3], Field(min_length=3, max_length=3, description="Three rows of three numbers.")
-]
+# Fixed-size arrays are tuples: pydantic validates them from JSON about twice as
+# fast as length-checked lists. They are documented as plain arrays with a fixed
+# length (not prefixItems), which every SDK generator reads.
+Quat4 = Annotated[tuple[float, float, float, float], fixed_size(4, "Four numbers.")]
+Vec3 = Annotated[tuple[float, float, float], fixed_size(3, "x, y, z.")]
+Matrix3 = Annotated[tuple[Vec3, Vec3, Vec3], fixed_size(3, "Three rows of three numbers.", Vec3)]
 Angles = Annotated[list[float], Field(min_length=1, description="One angle per letter.")]
 
 # Each batchable field: one item, or a non-empty list of them (the batch).
@@ -236,9 +237,9 @@ class ApplyRequest(StrictModel):
 
 # --- responses -----------------------------------------------------------------
 
-Quat4Out = Annotated[list[float], Field(min_length=4, max_length=4)]
-Vec3Out = Annotated[list[float], Field(min_length=3, max_length=3)]
-Matrix3Out = Annotated[list[Vec3Out], Field(min_length=3, max_length=3)]
+Quat4Out = Quat4
+Vec3Out = Vec3
+Matrix3Out = Matrix3
 
 
 class QuaternionOut(ResponseModel):
