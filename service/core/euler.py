@@ -28,9 +28,9 @@ from __future__ import annotations
 from itertools import pairwise
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from .arrays import FloatArray, non_negative_zero
+from .arrays import FloatArray, checked_array, non_negative_zero
 from .errors import InvalidValueError
 from .quaternion import multiply
 
@@ -68,15 +68,11 @@ def _elementary(axis: int, angle: FloatArray) -> FloatArray:
 
 
 def quaternion_from_euler(
-    sequence: str, angles: FloatArray, *, intrinsic: bool, degrees: bool = False
+    sequence: str, angles: ArrayLike, *, intrinsic: bool, degrees: bool = False
 ) -> FloatArray:
     """Unit quaternion of an Euler sequence; ``angles`` is (k,) or (N, k), k = len(sequence)."""
     seq = parse_sequence(sequence)
-    angles = np.asarray(angles, dtype=np.float64)
-    if angles.shape[-1] != len(seq):
-        raise InvalidValueError(
-            f"sequence {sequence!r} needs {len(seq)} angles per rotation, got {angles.shape[-1]}"
-        )
+    angles = checked_array(angles, (len(seq),), f"angles of sequence {sequence!r}")
     if degrees:
         angles = angles * (np.pi / 180.0)
     turns = [_elementary(_AXES.index(letter), angles[..., i]) for i, letter in enumerate(seq)]

@@ -20,8 +20,9 @@ identity, the axis (1, 0, 0).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .arrays import FloatArray, non_negative_zero
+from .arrays import FloatArray, checked_array, non_negative_zero
 from .errors import InvalidValueError
 from .quaternion import sinc, vector_norm
 
@@ -45,29 +46,31 @@ def normalized(vectors: FloatArray, what: str) -> FloatArray:
     normalised exactly whatever its scale (1e-300 or 1e300). A norm below
     ``MIN_NORM`` raises :class:`InvalidValueError` at that row.
     """
-    size = vector_norm(vectors)
+    largest = np.max(np.abs(vectors), axis=-1, keepdims=True)
+    scaled = vectors / np.where(largest > 0, largest, 1.0)
+    scaled_size = vector_norm(scaled)  # in [1, 2] for a non-zero row
+    with np.errstate(over="ignore"):  # a norm beyond float64 is large, not small
+        size = scaled_size * largest[..., 0]
     small = size < MIN_NORM
     if np.any(small):
         path = _first_index(small) if small.ndim else ()
         raise InvalidValueError(
             f"{what} has norm {float(size[path]):.3g}, below {MIN_NORM:g}", path
         )
-    largest = np.max(np.abs(vectors), axis=-1, keepdims=True)
-    scaled = vectors / largest
-    return np.asarray(scaled / vector_norm(scaled)[..., None])
+    return np.asarray(scaled / scaled_size[..., None])
 
 
 # --- quaternions -------------------------------------------------------------
 
 
-def quaternion_from_wxyz(q: FloatArray) -> FloatArray:
+def quaternion_from_wxyz(q: ArrayLike) -> FloatArray:
     """The unit quaternion of a (non-zero) quaternion given as [w, x, y, z]."""
-    return normalized(q, "quaternion")
+    return normalized(checked_array(q, (4,), "quaternion"), "quaternion")
 
 
-def quaternion_from_xyzw(q: FloatArray) -> FloatArray:
+def quaternion_from_xyzw(q: ArrayLike) -> FloatArray:
     """The unit quaternion of a (non-zero) quaternion given as [x, y, z, w]."""
-    return normalized(np.roll(q, 1, axis=-1), "quaternion")
+    return normalized(np.roll(checked_array(q, (4,), "quaternion"), 1, axis=-1), "quaternion")
 
 
 def canonical(q: FloatArray) -> FloatArray:
@@ -115,13 +118,18 @@ def nearest_rotation(m: FloatArray, *, orthonormalize: bool = False) -> FloatArr
     singular matrix), or, unless ``orthonormalize``, when ``max |MᵀM − I|``
     exceeds ``ORTHOGONALITY_TOLERANCE``.
     """
-    det = determinant(m)
+    # The sign of det is read off the matrix scaled to entries of order 1, so a
+    # rotation scaled by 1e-200 (accepted with orthonormalize) does not
+    # underflow to det = 0.
+    scale = np.max(np.abs(m), axis=(-2, -1), keepdims=True)
+    unit_scale = m / np.where(scale > 0, scale, 1.0)
+    det = determinant(unit_scale)
     bad = ~(det > 0)
     if np.any(bad):
         path = _first_index(bad) if bad.ndim else ()
         raise InvalidValueError(
-            f"determinant is {float(det[path]):.6g}: a matrix with det <= 0 is not a rotation "
-            "(a reflection or a singular matrix)",
+            f"determinant is {float(determinant(m[path])):.6g}: a matrix with det <= 0 "
+            "is not a rotation (a reflection or a singular matrix)",
             path,
         )
     if not orthonormalize:
@@ -135,10 +143,7 @@ def nearest_rotation(m: FloatArray, *, orthonormalize: bool = False) -> FloatArr
                 f"{ORTHOGONALITY_TOLERANCE:g} (set orthonormalize to use the nearest rotation)",
                 path,
             )
-    # Scale first so that SVD sees entries of order 1 whatever the input's scale
-    # (only reachable with orthonormalize).
-    scale = np.max(np.abs(m), axis=(-2, -1), keepdims=True)
-    u, _, vt = np.linalg.svd(m / scale)
+    u, _, vt = np.linalg.svd(unit_scale)
     return np.asarray(u @ vt)
 
 
@@ -171,10 +176,10 @@ def quaternion_from_rotation_matrix(r: FloatArray) -> FloatArray:
 
 
 def quaternion_from_matrix(
-    m: FloatArray, *, orthonormalize: bool = False, passive: bool = False
+    m: ArrayLike, *, orthonormalize: bool = False, passive: bool = False
 ) -> FloatArray:
     """Unit quaternion of a matrix (active, or the frame transformation if ``passive``)."""
-    r = nearest_rotation(m, orthonormalize=orthonormalize)
+    r = nearest_rotation(checked_array(m, (3, 3), "matrix"), orthonormalize=orthonormalize)
     return quaternion_from_rotation_matrix(np.swapaxes(r, -1, -2) if passive else r)
 
 
@@ -182,11 +187,17 @@ def quaternion_from_matrix(
 
 
 def quaternion_from_axis_angle(
-    axis: FloatArray, angle: FloatArray, *, degrees: bool = False
+    axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False
 ) -> FloatArray:
-    """Unit quaternion of a rotation by ``angle`` about ``axis`` (normalised here)."""
-    unit = normalized(axis, "axis")
-    half = np.asarray(angle) * (RADIANS_PER_DEGREE if degrees else 1.0) / 2
+    """Unit quaternion of a rotation by ``angle`` about ``axis`` (normalised here).
+
+    One axis and many angles, many axes and one angle, or N of each.
+    """
+    unit = normalized(checked_array(axis, (3,), "axis"), "axis")
+    half = checked_array(angle, (), "angle") * (RADIANS_PER_DEGREE if degrees else 1.0) / 2
+    shape = np.broadcast_shapes(unit.shape[:-1], half.shape)  # one axis, many angles, or both
+    unit = np.broadcast_to(unit, (*shape, 3))
+    half = np.broadcast_to(half, shape)
     return np.concatenate((np.cos(half)[..., None], np.sin(half)[..., None] * unit), axis=-1)
 
 
@@ -240,7 +251,7 @@ def _half_length_double_double(
 _LONG_ROTATION_VECTOR = 1.0
 
 
-def quaternion_from_rotation_vector(vector: FloatArray, *, degrees: bool = False) -> FloatArray:
+def quaternion_from_rotation_vector(vector: ArrayLike, *, degrees: bool = False) -> FloatArray:
     """Unit quaternion of a rotation vector (direction = axis, length = angle).
 
     Short vectors: q = (cos(θ/2), r · ½ sinc(θ/2)), the stable sinc keeping this
@@ -249,7 +260,7 @@ def quaternion_from_rotation_vector(vector: FloatArray, *, degrees: bool = False
     cos and sin of θ/2 = h + l by the angle-sum formulas, so the result stays
     within 1e-13 rad of exact for lengths up to about 1e18 rad.
     """
-    r = np.asarray(vector) * (RADIANS_PER_DEGREE if degrees else 1.0)
+    r = checked_array(vector, (3,), "rotation vector") * (RADIANS_PER_DEGREE if degrees else 1.0)
     with np.errstate(over="ignore", invalid="ignore"):  # overflowed rows take the long path
         half = vector_norm(r) / 2
         short = np.concatenate(
