@@ -1,0 +1,155 @@
+"""A real uvicorn process over real HTTP: a smoke test of the served contract."""
+
+from __future__ import annotations
+
+import math
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from tests.http import assert_canonical, assert_same_rotation, check_response, ok, problem
+
+REPO = Path(__file__).resolve().parents[2]
+STARTUP_TIMEOUT = 30.0
+#: Limits given to the server through its environment.
+MAX_BATCH = 100
+MAX_BODY_BYTES = 100_000
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[httpx.Client]:
+    port = _free_port()
+    env = {
+        **os.environ,
+        "ROTATION_MAX_BATCH": str(MAX_BATCH),
+        "ROTATION_MAX_BODY_BYTES": str(MAX_BODY_BYTES),
+    }
+    log = tmp_path_factory.mktemp("uvicorn") / "server.log"
+    with log.open("wb") as output:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "uvicorn", "service.app:app",
+             "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"],
+            cwd=REPO, env=env, stdout=output, stderr=subprocess.STDOUT,
+        )  # fmt: skip
+    try:
+        base = f"http://127.0.0.1:{port}"
+        with httpx.Client(base_url=base, timeout=10.0) as client:
+            deadline = time.monotonic() + STARTUP_TIMEOUT
+            while True:
+                if process.poll() is not None:
+                    pytest.fail(f"uvicorn exited with {process.returncode}:\n{log.read_text()}")
+                try:
+                    if client.get("/health", timeout=1.0).status_code == 200:
+                        break
+                except httpx.TransportError:
+                    pass
+                if time.monotonic() > deadline:
+                    pytest.fail(f"no /health within {STARTUP_TIMEOUT} s:\n{log.read_text()}")
+                time.sleep(0.1)
+            yield client
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=10)
+
+
+def _read(response: httpx.Response) -> httpx.Response:
+    response.read()
+    check_response(response)
+    return response
+
+
+def test_health(live: httpx.Client) -> None:
+    response = _read(live.get("/health"))
+    assert ok(response) == {"status": "ok"}
+
+
+def test_convert(live: httpx.Client) -> None:
+    body = {
+        "rotation": {"type": "euler", "sequence": "ZYX", "angles": [30, 20, 10],
+                     "intrinsic": True, "degrees": True},
+        "output": {"include": ["quaternion", "axis_angle", "euler"], "degrees": True},
+    }  # fmt: skip
+    result = ok(_read(live.post("/v1/rotations/convert", json=body)))["rotation"]
+    expected = Rotation.from_euler("ZYX", [30, 20, 10], degrees=True)
+    assert_canonical(result["quaternion"]["wxyz"])
+    assert_same_rotation(result["quaternion"]["wxyz"], expected)
+    np.testing.assert_allclose(result["euler"]["angles"], [30, 20, 10], rtol=0, atol=1e-11)
+    assert result["euler"]["sequence"] == "zyx"
+    assert result["axis_angle"]["angle"] == pytest.approx(math.degrees(expected.magnitude()))
+    assert result["degrees"] is True
+
+
+def test_compose_and_apply(live: httpx.Client) -> None:
+    rz = {"type": "axis_angle", "axis": [0, 0, 1], "angle": math.pi / 2}
+    rx = {"type": "rotation_vector", "vector": [math.pi / 2, 0, 0]}
+    composed = ok(_read(live.post("/v1/rotations/compose", json={"rotations": [rz, rx]})))
+    np.testing.assert_allclose(np.asarray(composed["rotation"]["matrix"])[:, 0], [0, 0, 1],
+                               atol=1e-15)  # fmt: skip
+    body = {"rotation": rz, "vectors": [[1, 0, 0], [0, 1, 0]], "convention": "passive"}
+    vectors = ok(_read(live.post("/v1/rotations/apply", json=body)))["vectors"]
+    np.testing.assert_allclose(vectors, [[0, -1, 0], [1, 0, 0]], rtol=0, atol=1e-15)
+
+
+def test_quaternion_algebra(live: httpx.Client) -> None:
+    body = {"factors": [{"wxyz": [0, 1, 0, 0]}, {"xyzw": [0, 1, 0, 0]}], "order": "xyzw"}
+    assert ok(_read(live.post("/v1/quaternions/multiply", json=body))) == {
+        "quaternion": {"xyzw": [0, 0, 1, 0]}
+    }
+    norm = ok(_read(live.post("/v1/quaternions/norm", json={"quaternion": {"wxyz": [1e200] * 4}})))
+    assert norm == {"norm": pytest.approx(2e200, rel=1e-15)}
+
+
+def test_errors(live: httpx.Client) -> None:
+    headers = {"content-type": "application/json"}
+    problem(_read(live.post("/v1/rotations/convert", content=b'{"rotation": ', headers=headers)),
+            400)  # fmt: skip
+    nan = b'{"quaternion": {"wxyz": [NaN, 0, 0, 0]}}'
+    problem(_read(live.post("/v1/quaternions/norm", content=nan, headers=headers)), 400)
+    problem(_read(live.post("/v1/rotations/convert", content=b"{}")), 415)
+    body = {"rotation": {"type": "axis_angle", "axis": [0, 0, 1]}, "convension": "passive"}
+    found = problem(_read(live.post("/v1/rotations/convert", json=body)), 422, body)
+    assert {"/rotation/angle", "/convension"} <= {e["pointer"] for e in found["errors"]}
+    zero = {"quaternion": {"wxyz": [0, 0, 0, 0]}}
+    problem(_read(live.post("/v1/quaternions/log", json=zero)), 422, zero)
+
+
+def test_limits_from_the_environment(live: httpx.Client) -> None:
+    body = {"rotation": {"type": "quaternion", "wxyz": [[1, 0, 0, 0]] * MAX_BATCH}}
+    ok(_read(live.post("/v1/rotations/convert", json=body)))
+    body = {"rotation": {"type": "quaternion", "wxyz": [[1, 0, 0, 0]] * (MAX_BATCH + 1)}}
+    problem(_read(live.post("/v1/rotations/convert", json=body)), 413)
+    headers = {"content-type": "application/json"}
+    raw = b'{"quaternion": {"wxyz": [1, 2, 3, 4]}}'
+    at_limit = raw + b" " * (MAX_BODY_BYTES - len(raw))
+    ok(_read(live.post("/v1/quaternions/norm", content=at_limit, headers=headers)))
+    problem(_read(live.post("/v1/quaternions/norm", content=at_limit + b" ", headers=headers)),
+            413)  # fmt: skip
+
+    def chunked(data: bytes) -> Iterator[bytes]:
+        for start in range(0, len(data), 8192):
+            yield data[start : start + 8192]
+
+    response = _read(live.post("/v1/quaternions/norm", content=chunked(at_limit), headers=headers))
+    assert response.request.headers.get("transfer-encoding") == "chunked"
+    ok(response)
+    response = live.post("/v1/quaternions/norm", content=chunked(at_limit + b" "), headers=headers)
+    problem(_read(response), 413)
