@@ -13,7 +13,9 @@ numpy calls rather than a million.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -56,7 +58,7 @@ class Batches:
 
     def array(self, path: Path, value: Any, item_shape: tuple[int, ...]) -> FloatArray:
         try:
-            array = core.checked_array(value, item_shape, path_name(path))
+            array = core.checked_array(_packed(value, item_shape), item_shape, path_name(path))
         except InvalidValueError as error:
             raise problem_from_core(error.within(*path)) from None
         n = batch_size(array, len(item_shape))
@@ -70,6 +72,22 @@ class Batches:
             return core.common_batch(self._sizes)
         except InvalidValueError as error:
             raise problem_from_core(error) from None
+
+
+def _packed(value: Any, item_shape: tuple[int, ...]) -> Any:
+    """A batch of validated fixed-size tuples as one float64 array, in one pass.
+
+    ``np.fromiter`` over the flattened tuples is about twice as fast as
+    ``np.asarray`` on a list of a million tuples. Anything else (singles, and
+    Euler angle lists, which may be ragged) is left to ``checked_array``.
+    """
+    if not (isinstance(value, list) and value and isinstance(value[0], tuple)):
+        return value
+    flat: Any = value
+    for _ in item_shape:
+        flat = chain.from_iterable(flat)
+    count = len(value) * math.prod(item_shape)
+    return np.fromiter(flat, dtype=np.float64, count=count).reshape(len(value), *item_shape)
 
 
 def _where(path: Path) -> str:
@@ -400,15 +418,13 @@ def _field_of(value: qs.QuaternionValue) -> Path:
 
 def multiply(request: qs.MultiplyRequest, max_batch: int) -> dict[str, Any]:
     stack = _quaternion_values(request.factors, ("factors",), Batches(max_batch))
-    with np.errstate(over="ignore", invalid="ignore"):
-        product = core.product(stack)
+    product = core.product(stack)
     return _quaternion_out(product, request.order, ("factors",), "product")
 
 
 def add(request: qs.AddRequest, max_batch: int) -> dict[str, Any]:
     stack = _quaternion_values(request.terms, ("terms",), Batches(max_batch))
-    with np.errstate(over="ignore", invalid="ignore"):
-        total = np.sum(stack, axis=0)
+    total = np.sum(stack, axis=0)
     return _quaternion_out(total, request.order, ("terms",), "sum")
 
 
@@ -417,8 +433,7 @@ def unary(name: str) -> Callable[[qs.UnaryRequest, int], dict[str, Any]]:
     operation: Callable[[FloatArray], FloatArray] = getattr(core.quaternion, name)
 
     def run(request: qs.UnaryRequest, max_batch: int) -> dict[str, Any]:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = _algebra(operation, request.quaternion, ("quaternion",), max_batch)
+        result = _algebra(operation, request.quaternion, ("quaternion",), max_batch)
         return _quaternion_out(result, request.order, ("quaternion",), name)
 
     return run
@@ -434,6 +449,5 @@ def quaternion_power(request: qs.QuaternionPowerRequest, max_batch: int) -> dict
     def raise_to(q: FloatArray) -> FloatArray:
         return core.quaternion.power(q, request.exponent)
 
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        result = _algebra(raise_to, request.quaternion, ("quaternion",), max_batch)
+    result = _algebra(raise_to, request.quaternion, ("quaternion",), max_batch)
     return _quaternion_out(result, request.order, ("quaternion",), "power")

@@ -120,7 +120,9 @@ async def handle(request: Request, model: type[Model], limit: int, compute: Any)
     body = await read_body(request, limit)
 
     def work() -> Response:
-        return json_response(compute(parse(model, body)))
+        # Overflow in a result is caught and reported (422), not warned about.
+        with np.errstate(all="ignore"):
+            return json_response(compute(parse(model, body)))
 
     if len(body) <= INLINE_BODY_BYTES:
         return work()

@@ -64,9 +64,23 @@ def vector_norm(v: FloatArray) -> FloatArray:
     return result
 
 
+def _magnitude(q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(L, s) with |q| = L·s: L the largest |component|, s = |q/L| in [1, 2].
+
+    Kept apart, the two never overflow or underflow for finite q, even where
+    |q| itself is beyond float64 (|q| = 2e308 for q = (1e308, 1e308, 1e308, 1e308)).
+    """
+    q = np.asarray(q)
+    largest = np.max(np.abs(q), axis=-1)
+    scaled = q / np.where(largest > 0, largest, 1.0)[..., None]
+    return largest, vector_norm(scaled)
+
+
 def norm(q: FloatArray) -> FloatArray:
-    """|q| = sqrt(q* q), computed without squaring (see :func:`vector_norm`)."""
-    return vector_norm(q)
+    """|q| = sqrt(q* q), computed without squaring; infinite only if |q| exceeds float64."""
+    largest, scaled_size = _magnitude(q)
+    with np.errstate(over="ignore"):
+        return np.asarray(largest * scaled_size)
 
 
 def _require_nonzero(size: FloatArray, operation: str) -> None:
@@ -78,26 +92,28 @@ def _require_nonzero(size: FloatArray, operation: str) -> None:
 
 
 def inverse(q: FloatArray) -> FloatArray:
-    """q⁻¹ = q* / |q|², as (q*/|q|)/|q| so that |q|² never under- or overflows."""
+    """q⁻¹ = q* / |q|², as ((q*/L)/s²)/L with |q| = L·s, so |q|² is never formed."""
     q = np.asarray(q)
-    size = norm(q)
-    _require_nonzero(size, "inverse")
-    return conjugate(q) / size[..., None] / size[..., None]
+    largest, scaled_size = _magnitude(q)
+    _require_nonzero(largest, "inverse")
+    safe = np.where(largest > 0, largest, 1.0)[..., None]
+    return np.asarray(conjugate(q) / safe / (scaled_size * scaled_size)[..., None] / safe)
 
 
 def _polar(q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """(|q|, |v|, θ, u) with q = |q| (cos θ + u sin θ), θ = atan2(|v|, w) in [0, π].
+    """(L, s, θ, u) with q = L·s (cos θ + u sin θ), θ = atan2(|v|, w) in [0, π].
 
-    Where v = 0, u = (1, 0, 0).
+    Read off q/L, so that nothing overflows; where v = 0, u = (1, 0, 0).
     """
     q = np.asarray(q)
-    w, v = q[..., 0], q[..., 1:]
-    size = norm(q)
+    largest = np.max(np.abs(q), axis=-1)
+    scaled = q / np.where(largest > 0, largest, 1.0)[..., None]
+    w, v = scaled[..., 0], scaled[..., 1:]
     v_size = vector_norm(v)
     theta = np.arctan2(v_size, w)
     safe = np.where(v_size > 0, v_size, 1.0)
     u = np.where((v_size > 0)[..., None], v / safe[..., None], np.array([1.0, 0.0, 0.0]))
-    return size, v_size, theta, u
+    return largest, vector_norm(scaled), theta, u
 
 
 def exp(q: FloatArray) -> FloatArray:
@@ -117,9 +133,10 @@ def exp(q: FloatArray) -> FloatArray:
 
 def log(q: FloatArray) -> FloatArray:
     """ln q = ln |q| + u θ, θ = atan2(|v|, q0) in [0, π]; u = (1, 0, 0) where v = 0."""
-    size, _, theta, u = _polar(q)
-    _require_nonzero(size, "logarithm")
-    return np.concatenate((np.log(size)[..., None], theta[..., None] * u), axis=-1)
+    largest, scaled_size, theta, u = _polar(q)
+    _require_nonzero(largest, "logarithm")
+    log_size = np.log(np.where(largest > 0, largest, 1.0)) + np.log(scaled_size)
+    return np.concatenate((log_size[..., None], theta[..., None] * u), axis=-1)
 
 
 def power(q: FloatArray, exponent: FloatArray | float) -> FloatArray:
@@ -129,16 +146,23 @@ def power(q: FloatArray, exponent: FloatArray | float) -> FloatArray:
     """
     q = np.asarray(q)
     rho = np.asarray(exponent, dtype=np.float64)
-    size, _, theta, u = _polar(q)
-    size, rho_b = np.broadcast_arrays(size, rho)
-    bad = (size == 0) & (rho_b < 0)
+    largest, scaled_size, theta, u = _polar(q)
+    largest, rho_b = np.broadcast_arrays(largest, rho)
+    bad = (largest == 0) & (rho_b < 0)
     if np.any(bad):
         index = int(np.argmax(np.ravel(bad)))
         path = tuple(int(i) for i in np.unravel_index(index, bad.shape))
         raise InvalidValueError("the zero quaternion has no negative power", path)
-    with np.errstate(divide="ignore"):
-        # 0**0 is 1 in numpy, as the contract wants; 0**positive is 0.
-        magnitude = np.power(size, rho_b)
+    with np.errstate(divide="ignore", over="ignore"):
+        # |q|^ρ = L^ρ s^ρ: each factor is in range wherever the result is.
+        # (0**0 is 1 in numpy, as the contract wants; 0**positive is 0.)
+        # On 1-d arrays: numpy's 0-d power can differ from its array loop by an
+        # ulp, and a single must give the same bits as a batch holding it.
+        shape = largest.shape
+        magnitude = (
+            np.power(np.atleast_1d(largest), np.atleast_1d(rho_b))
+            * np.power(np.atleast_1d(scaled_size), np.atleast_1d(rho_b))
+        ).reshape(shape)
     angle = rho_b * theta
     result = np.concatenate(
         (
