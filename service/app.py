@@ -18,7 +18,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     application.include_router(rotations.router)
     application.include_router(quaternions.router)
 
-    @application.get("/health", tags=["health"], summary="Liveness", response_model=Health)
+    @application.get(
+        "/health",
+        tags=["health"],
+        summary="Liveness",
+        description='Answers {"status": "ok"} while the process serves requests.',
+        response_model=Health,
+    )
     async def health() -> Health:
         return Health(status="ok")
 

@@ -30,3 +30,28 @@ def test_every_v1_operation_declares_its_error_statuses() -> None:
             body = operation["requestBody"]["content"]["application/json"]["schema"]["$ref"]
             name = body.rsplit("/", 1)[-1]
             assert name in spec["components"]["schemas"], (path, name)
+
+
+def test_every_model_and_field_documents_itself() -> None:
+    """The spec is the product's face: each model, field and operation says what it is."""
+    spec = json.loads(SPEC_PATH.read_text(encoding="utf-8"))
+    schemas = spec["components"]["schemas"]
+
+    def has_examples(field: dict[str, object]) -> bool:
+        if "examples" in field:
+            return True
+        ref = field.get("$ref")
+        return isinstance(ref, str) and "examples" in schemas[ref.rsplit("/", 1)[-1]]
+
+    for name, schema in schemas.items():
+        assert schema.get("description"), f"{name} has no description"
+        for field_name, field in schema.get("properties", {}).items():
+            assert field.get("description"), f"{name}.{field_name} has no description"
+            assert has_examples(field), f"{name}.{field_name} has no examples"
+    for path, operations in spec["paths"].items():
+        for method, operation in operations.items():
+            assert operation.get("summary"), (path, method)
+            assert operation.get("description"), (path, method)
+            if "requestBody" in operation:
+                ref = operation["requestBody"]["content"]["application/json"]["schema"]["$ref"]
+                assert "examples" in schemas[ref.rsplit("/", 1)[-1]], (path, "request example")

@@ -8,4 +8,8 @@ from .base import ResponseModel
 
 
 class Health(ResponseModel):
-    status: Literal["ok"] = Field(description="Always 'ok' while the process serves.")
+    """The process is alive."""
+
+    status: Literal["ok"] = Field(
+        description="Always 'ok' while the process serves.", examples=["ok"]
+    )

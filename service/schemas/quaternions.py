@@ -5,25 +5,36 @@ These quaternions are never normalised: [w, x, y, z] is w + xi + yj + zk.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field, model_validator
+from pydantic.config import JsonDict
 
 from .base import Omittable, ResponseModel, StrictModel
 from .rotations import Quat4OrBatch, Quat4Out
 
 Order = Literal["wxyz", "xyzw"]
-ORDER_DESCRIPTION = "Component order of the output quaternion (the key of the result)."
+OrderField = Annotated[
+    Order,
+    Field(
+        description="Component order of the output quaternion (the key of the result).",
+        examples=["wxyz"],
+    ),
+]
 
 
 class QuaternionValue(StrictModel):
     """A quaternion (or N of them): exactly one of the keys."""
 
     wxyz: Omittable[Quat4OrBatch] = Field(
-        None, description="[w, x, y, z] (scalar first), or N of them."
+        None,
+        description="[w, x, y, z] (scalar first), or N of them. Exactly one of wxyz, xyzw.",
+        examples=[[1, 2, 3, 4]],
     )
     xyzw: Omittable[Quat4OrBatch] = Field(
-        None, description="[x, y, z, w] (scalar last), or N of them."
+        None,
+        description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
+        examples=[[2, 3, 4, 1]],
     )
 
     @model_validator(mode="after")
@@ -35,46 +46,100 @@ class QuaternionValue(StrictModel):
     model_config = ConfigDict(json_schema_extra={"examples": [{"wxyz": [1, 2, 3, 4]}]})
 
 
+QuaternionField = Annotated[
+    QuaternionValue,
+    # Through json_schema_extra: pydantic drops ``examples`` beside a $ref.
+    Field(
+        description="The quaternion, or N of them.",
+        json_schema_extra={"examples": [{"wxyz": [1, 2, 3, 4]}]},
+    ),
+]
+UNIT_I: JsonDict = {"wxyz": [0, 1, 0, 0]}
+UNIT_J: JsonDict = {"wxyz": [0, 0, 1, 0]}
+
+
 class MultiplyRequest(StrictModel):
+    """The Hamilton product of the factors, in written order."""
+
     factors: list[QuaternionValue] = Field(
-        min_length=1, description="p, q, …: the product p q ⋯ in written order."
+        min_length=1,
+        description="p, q, …: the product p q ⋯ in written order (n >= 1).",
+        examples=[[UNIT_I, UNIT_J]],
     )
-    order: Order = Field("wxyz", description=ORDER_DESCRIPTION)
+    order: OrderField = "wxyz"
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"factors": [UNIT_I, UNIT_J]}]})
 
 
 class AddRequest(StrictModel):
-    terms: list[QuaternionValue] = Field(min_length=1, description="p, q, …: the sum p + q + ⋯.")
-    order: Order = Field("wxyz", description=ORDER_DESCRIPTION)
+    """The sum of the terms."""
+
+    terms: list[QuaternionValue] = Field(
+        min_length=1,
+        description="p, q, …: the sum p + q + ⋯ (n >= 1).",
+        examples=[[UNIT_I, UNIT_J]],
+    )
+    order: OrderField = "wxyz"
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"terms": [UNIT_I, UNIT_J]}]})
 
 
 class UnaryRequest(StrictModel):
-    quaternion: QuaternionValue
-    order: Order = Field("wxyz", description=ORDER_DESCRIPTION)
+    """One quaternion (or a batch) in, one out."""
+
+    quaternion: QuaternionField
+    order: OrderField = "wxyz"
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"quaternion": {"wxyz": [1, 2, 3, 4]}}]}
+    )
 
 
 class NormRequest(StrictModel):
-    quaternion: QuaternionValue
+    """The norm of a quaternion (or a batch)."""
+
+    quaternion: QuaternionField
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"quaternion": {"wxyz": [1, 2, 2, 4]}}]}
+    )
 
 
 class QuaternionPowerRequest(StrictModel):
-    quaternion: QuaternionValue
+    """A quaternion (or a batch) to a real power."""
+
+    quaternion: QuaternionField
     exponent: float = Field(
         description="ρ in |q|^ρ (cos ρθ + u sin ρθ), θ = arccos(q0/|q|) in [0, π].",
         examples=[0.5],
     )
-    order: Order = Field("wxyz", description=ORDER_DESCRIPTION)
+    order: OrderField = "wxyz"
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"quaternion": {"wxyz": [0, 0, 0, 4]}, "exponent": 0.5}]}
+    )
 
 
 class QuaternionValueOut(ResponseModel):
     """Exactly one of the keys, as the request's order asks."""
 
-    wxyz: Omittable[Quat4Out | list[Quat4Out]] = Field(None, description="[w, x, y, z], or N.")
-    xyzw: Omittable[Quat4Out | list[Quat4Out]] = Field(None, description="[x, y, z, w], or N.")
+    wxyz: Omittable[Quat4Out | list[Quat4Out]] = Field(
+        None, description="[w, x, y, z], or N.", examples=[[0, 0, 0, 1]]
+    )
+    xyzw: Omittable[Quat4Out | list[Quat4Out]] = Field(
+        None, description="[x, y, z, w], or N.", examples=[[0, 0, 1, 0]]
+    )
 
 
 class QuaternionResponse(ResponseModel):
-    quaternion: QuaternionValueOut
+    """The resulting quaternion (batched iff any input was)."""
+
+    quaternion: QuaternionValueOut = Field(
+        description="The result, never normalised.", examples=[{"wxyz": [0, 0, 0, 1]}]
+    )
 
 
 class NormResponse(ResponseModel):
-    norm: float | list[float] = Field(description="|q|, or N of them.")
+    """The norm (batched iff the input was)."""
+
+    norm: float | list[float] = Field(description="|q|, or N of them.", examples=[5.0])
