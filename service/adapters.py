@@ -39,15 +39,21 @@ _ITEM_SHAPES: dict[str, tuple[int, ...]] = {
 
 
 class Batches:
-    """Collects the batch size of every batched input of one request.
+    """Collects the batch sizes of one request's batched inputs, as they are read.
 
-    Raises 413 for a list over ``max_batch`` and 422 when two batched inputs
-    disagree on N (singles broadcast; a batch of one is still a batch).
+    Raises 413 for a list over ``max_batch`` and 422 when a batched input
+    disagrees with the first one on N (singles broadcast; a batch of one is
+    still a batch). Each check is O(1), however many inputs a request has.
     """
 
     def __init__(self, max_batch: int) -> None:
         self.max_batch = max_batch
-        self._sizes: list[tuple[Path, int | None]] = []
+        self._first: tuple[Path, int] | None = None
+
+    @property
+    def size(self) -> int | None:
+        """The common N, or None while every input seen is a single."""
+        return None if self._first is None else self._first[1]
 
     def check_length(self, path: Path, length: int) -> None:
         if length > self.max_batch:
@@ -56,22 +62,25 @@ class Batches:
                 f"{_where(path)} has {length} items, more than the limit of {self.max_batch}",
             )
 
+    def record(self, path: Path, n: int | None) -> None:
+        if n is None:
+            return
+        self.check_length(path, n)
+        if self._first is None:
+            self._first = (path, n)
+            return
+        try:
+            core.common_batch([self._first, (path, n)])
+        except InvalidValueError as error:
+            raise problem_from_core(error) from None
+
     def array(self, path: Path, value: Any, item_shape: tuple[int, ...]) -> FloatArray:
         try:
             array = core.checked_array(_packed(value, item_shape), item_shape, path_name(path))
         except InvalidValueError as error:
             raise problem_from_core(error.within(*path)) from None
-        n = batch_size(array, len(item_shape))
-        if n is not None:
-            self.check_length(path, n)
-        self._sizes.append((path, n))
+        self.record(path, batch_size(array, len(item_shape)))
         return array
-
-    def size(self) -> int | None:
-        try:
-            return core.common_batch(self._sizes)
-        except InvalidValueError as error:
-            raise problem_from_core(error) from None
 
 
 def _packed(value: Any, item_shape: tuple[int, ...]) -> Any:
@@ -182,18 +191,24 @@ def _to_quaternion(
         raise error.within(field) from None
 
 
-def rotation_quaternion(
-    rotation: RotationModel, path: Path, passive: bool, batches: Batches
-) -> FloatArray:
-    """The unit quaternion(s) of one rotation object found at ``path``."""
+def _rotation_arrays(
+    rotation: RotationModel, path: Path, batches: Batches
+) -> tuple[dict[str, FloatArray], int | None]:
+    """The checked arrays of one rotation object at ``path``, and its own N."""
     _check_sequence(rotation, path)
     arrays = {
         name: batches.array((*path, name), value, _item_shape(rotation, name))
         for name, value in _fields(rotation).items()
     }
-    batches.size()  # raises if two batched inputs disagree on N
     sizes = [batch_size(a, len(_item_shape(rotation, name))) for name, a in arrays.items()]
-    n = next((size for size in sizes if size is not None), None)
+    return arrays, next((size for size in sizes if size is not None), None)
+
+
+def rotation_quaternion(
+    rotation: RotationModel, path: Path, passive: bool, batches: Batches
+) -> FloatArray:
+    """The unit quaternion(s) of one rotation object found at ``path``."""
+    arrays, n = _rotation_arrays(rotation, path, batches)
     try:
         return _to_quaternion(rotation, arrays, passive, n)
     except InvalidValueError as error:
@@ -202,34 +217,74 @@ def rotation_quaternion(
 
 def rotation_quaternions(
     rotations: Sequence[RotationModel], path: Path, passive: bool, batches: Batches
-) -> list[FloatArray]:
-    """Unit quaternions of a list of rotations, single items converted in groups."""
+) -> FloatArray:
+    """Unit quaternions ``(n, 4)`` or ``(n, N, 4)`` of a list of rotations.
+
+    Items of one kind (type, options and N) are stacked and converted by one
+    core call; singles broadcast over N.
+    """
     batches.check_length(path, len(rotations))
-    result: list[FloatArray | None] = [None] * len(rotations)
-    groups: dict[tuple[Any, ...], list[int]] = {}
+    Member = tuple[int, dict[str, FloatArray] | None]
+    groups: dict[tuple[Any, ...], list[Member]] = {}
     for index, rotation in enumerate(rotations):
-        batched = _is_batched(rotation)
-        if batched:
-            result[index] = rotation_quaternion(rotation, (*path, index), passive, batches)
+        if _is_batched(rotation):
+            arrays, n = _rotation_arrays(rotation, (*path, index), batches)
+            broadcast = {
+                name: core.broadcast_to_batch(a, len(_item_shape(rotation, name)), n)
+                for name, a in arrays.items()
+            }
+            groups.setdefault((_kind(rotation), n), []).append((index, broadcast))
         else:
-            groups.setdefault(_kind(rotation), []).append(index)
-    for indices in groups.values():
-        first = rotations[indices[0]]
-        _check_sequence(first, (*path, indices[0]))
-        stacked = {
-            name: np.array([_fields(rotations[i])[name] for i in indices], dtype=np.float64)
-            for name in _fields(first)
-        }
+            if isinstance(rotation, rs.EulerRotation):
+                _check_single_angles(rotation, (*path, index))
+            groups.setdefault((_kind(rotation), None), []).append((index, None))
+    n = batches.size
+    result = np.empty((len(rotations), 4) if n is None else (len(rotations), n, 4))
+    for (_, rows), members in groups.items():
+        first_index = members[0][0]
+        first = rotations[first_index]
+        _check_sequence(first, (*path, first_index))
+        if rows is None:
+            stacked = {
+                name: np.array([_fields(rotations[i])[name] for i, _ in members], dtype=np.float64)
+                for name in _fields(first)
+            }
+        else:
+            stacked = {
+                name: np.concatenate([arrays[name] for _, arrays in members if arrays is not None])
+                for name in _fields(first)
+            }
         try:
             q = _to_quaternion(first, stacked, passive, None)
         except InvalidValueError as error:
-            field, position, *rest = error.path
-            raise problem_from_core(
-                InvalidValueError(error.reason, (*path, indices[int(position)], field, *rest))
-            ) from None
-        for position, index in enumerate(indices):
-            result[index] = q[position]
-    return [q for q in result if q is not None]
+            raise _located_in_group(error, path, members, rows) from None
+        indices = np.array([index for index, _ in members])
+        if rows is None:
+            result[indices] = q if n is None else q[:, None, :]
+        else:
+            result[indices] = q.reshape(len(members), rows, 4)
+    return result
+
+
+def _check_single_angles(rotation: rs.EulerRotation, path: Path) -> None:
+    try:
+        core.checked_array(rotation.angles, (len(rotation.sequence),), "angles")
+    except InvalidValueError as error:
+        raise problem_from_core(error.within(*path, "angles")) from None
+
+
+def _located_in_group(
+    error: InvalidValueError, path: Path, members: Sequence[tuple[int, Any]], rows: int | None
+) -> ProblemError:
+    """A core error on a stacked group, pointed back at the list item it came from."""
+    position = error.path[1] if len(error.path) >= 2 else None
+    if not isinstance(position, int):
+        return problem_from_core(error.within(*path, members[0][0]))
+    field, _, *rest = error.path
+    per_item = rows or 1
+    member = members[position // per_item][0]
+    inner: Path = () if rows is None else (position % per_item,)
+    return problem_from_core(InvalidValueError(error.reason, (*path, member, field, *inner, *rest)))
 
 
 def _is_batched(rotation: RotationModel) -> bool:
@@ -314,10 +369,7 @@ def convert(request: rs.ConvertRequest, max_batch: int) -> dict[str, Any]:
 def compose(request: rs.ComposeRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
-    batches = Batches(max_batch)
-    quaternions = rotation_quaternions(request.rotations, ("rotations",), passive, batches)
-    n = batches.size()
-    stack = np.stack([core.broadcast_to_batch(q, 1, n) for q in quaternions])
+    stack = rotation_quaternions(request.rotations, ("rotations",), passive, Batches(max_batch))
     return rotation_result(
         core.compose(stack, intrinsic=request.intrinsic), request.output, passive
     )
@@ -342,7 +394,6 @@ def apply(request: rs.ApplyRequest, max_batch: int) -> dict[str, Any]:
     batches = Batches(max_batch)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, batches)
     vectors = batches.array(("vectors",), request.vectors, (3,))
-    batches.size()
     rotated = core.apply(q, vectors, passive=passive)
     _require_finite(rotated, ("vectors",), "the rotated vectors overflow float64")
     return {"vectors": non_negative_zero(rotated)}
@@ -376,7 +427,7 @@ def _quaternion_values(
     for index, value in enumerate(values):
         if stack[index] is None:
             stack[index] = _quaternion_value(value, (*path, index), batches)
-    n = batches.size()
+    n = batches.size
     return np.stack([core.broadcast_to_batch(q, 1, n) for q in stack if q is not None])
 
 
