@@ -386,7 +386,9 @@ def power(request: rs.PowerRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
     q = rotation_quaternion(request.rotation, ("rotation",), passive, Batches(max_batch))
-    return rotation_result(core.power(q, request.exponent), request.output, passive)
+    result = core.power(q, request.exponent)
+    _require_finite(result, ("exponent",), "exponent × angle is not finite in float64")
+    return rotation_result(result, request.output, passive)
 
 
 def apply(request: rs.ApplyRequest, max_batch: int) -> dict[str, Any]:
@@ -469,13 +471,13 @@ def _field_of(value: qs.QuaternionValue) -> Path:
 
 def multiply(request: qs.MultiplyRequest, max_batch: int) -> dict[str, Any]:
     stack = _quaternion_values(request.factors, ("factors",), Batches(max_batch))
-    product = core.product(stack)
+    product = core.quaternion.product(stack)
     return _quaternion_out(product, request.order, ("factors",), "product")
 
 
 def add(request: qs.AddRequest, max_batch: int) -> dict[str, Any]:
     stack = _quaternion_values(request.terms, ("terms",), Batches(max_batch))
-    total = np.sum(stack, axis=0)
+    total = core.quaternion.total(stack)
     return _quaternion_out(total, request.order, ("terms",), "sum")
 
 

@@ -12,7 +12,9 @@ from .settings import Settings, get_settings
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
-    application = FastAPI(title="Rotation service", version="1.0.0")
+    # No redirect from a trailing slash: a 307 with an empty body is not an answer
+    # an SDK expects; the path is simply not found (problem+json 404).
+    application = FastAPI(title="Rotation service", version="1.0.0", redirect_slashes=False)
     application.state.settings = settings or get_settings()
     install_error_handlers(application)
     application.include_router(rotations.router)

@@ -37,6 +37,16 @@ TITLES = {
 }
 
 
+#: At most this many entries in errors[]; the detail says how many there were.
+MAX_LISTED_ERRORS = 100
+#: Details echo request text (a sequence, a field name); longer echoes are cut.
+MAX_DETAIL_LENGTH = 300
+
+
+def _cut(text: str) -> str:
+    return text if len(text) <= MAX_DETAIL_LENGTH else text[: MAX_DETAIL_LENGTH - 1] + "…"
+
+
 def pointer(path: tuple[str | int, ...] | list[str | int]) -> str:
     """RFC 6901 JSON pointer of a path of keys and indices."""
     return "".join("/" + str(part).replace("~", "~0").replace("/", "~1") for part in path)
@@ -72,6 +82,7 @@ class ProblemError(Exception):
 
 def invalid(path: tuple[str | int, ...], detail: str) -> ProblemError:
     """A 422 naming one place in the request."""
+    detail = _cut(detail)
     where = pointer(path) or "the body"
     return ProblemError(422, f"{where}: {detail}", [{"pointer": pointer(path), "detail": detail}])
 
@@ -158,19 +169,23 @@ def _describe(error: Any) -> str:
 
 
 def problem_from_validation(error: ValidationError, body: bytes) -> ProblemError:
-    """400 if the body breaks a JSON rule, else 422 listing every invalid value."""
+    """400 if the body breaks a JSON rule, else 422 listing the invalid values."""
+    errors = error.errors(include_url=False)
+    syntax = next((e for e in errors if e["type"] == "json_invalid"), None)
+    if syntax is not None:
+        return ProblemError(400, f"the body is not valid JSON: {syntax['ctx']['error']}")
     try:
         document = strict_load(body)
     except MalformedJSONError as malformed:
         return ProblemError(400, str(malformed))
     items = []
-    for item in error.errors(include_url=False):
+    for item in errors[:MAX_LISTED_ERRORS]:
         path = _located(item["loc"], document)
         if item["type"] in ("union_tag_not_found", "union_tag_invalid"):
             path.append("type")
-        items.append({"pointer": pointer(path), "detail": _describe(item)})
+        items.append({"pointer": pointer(path), "detail": _cut(_describe(item))})
     first = items[0]
-    more = f" (and {len(items) - 1} more)" if len(items) > 1 else ""
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
     where = first["pointer"] or "the body"
     return ProblemError(422, f"{where}: {first['detail']}{more}", items)
 

@@ -24,7 +24,7 @@ from starlette.requests import Request
 from starlette.responses import Response
 
 from .errors import ProblemError, problem_from_validation
-from .json_checks import MalformedJSONError, may_hold_long_number, strict_load
+from .json_checks import MalformedJSONError, may_break_rules, strict_load
 
 Model = TypeVar("Model", bound=BaseModel)
 
@@ -61,7 +61,7 @@ def _too_large(limit: int) -> ProblemError:
 
 def parse(model: type[Model], body: bytes) -> Model:
     """Validate ``body`` against ``model``; 400 or 422 as a ProblemError."""
-    if may_hold_long_number(body):
+    if may_break_rules(body):
         try:
             strict_load(body)
         except MalformedJSONError as malformed:

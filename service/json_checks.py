@@ -4,14 +4,16 @@ A body is malformed (400) when it is not JSON, holds a NaN or Infinity
 literal, nests arrays and objects more than ``MAX_DEPTH`` deep (the top level
 counts), or writes a number with more than ``MAX_NUMBER_LENGTH`` characters.
 The strict check here is slow (Python's json module) and runs only when the
-fast path has found something wrong, or when :func:`may_hold_long_number`
-says a long number might be present.
+fast path has found something wrong, or when :func:`may_break_rules` finds
+something that might break a rule.
 """
 
 from __future__ import annotations
 
 import json
 from typing import Any
+
+import numpy as np
 
 MAX_DEPTH = 64
 MAX_NUMBER_LENGTH = 1000
@@ -26,13 +28,43 @@ class MalformedJSONError(Exception):
     """The body breaks a JSON rule; ``str(self)`` says which."""
 
 
-def may_hold_long_number(body: bytes) -> bool:
-    """True if some run of number characters is longer than MAX_NUMBER_LENGTH.
+_DEPTH_STEP = np.zeros(256, dtype=np.int8)
+_DEPTH_STEP[[ord("["), ord("{")]] = 1
+_DEPTH_STEP[[ord("]"), ord("}")]] = -1
+_DEPTH_CHUNK = 1 << 20
 
-    Two C passes over the bytes (translate, then a substring search); a hit
-    may lie inside a string, so a hit is confirmed by :func:`strict_load`.
+
+def _bracket_depth(body: bytes) -> int:
+    """The deepest nesting of brackets, counting those inside strings too (an upper bound).
+
+    Chunked so that the running sum needs 4 MiB, not 4 bytes per body byte.
     """
-    return len(body) > MAX_NUMBER_LENGTH and _LONG_RUN in body.translate(_NUMBER_TABLE)
+    steps = _DEPTH_STEP[np.frombuffer(body, dtype=np.uint8)]
+    deepest = level = 0
+    for start in range(0, len(steps), _DEPTH_CHUNK):
+        running = np.cumsum(steps[start : start + _DEPTH_CHUNK], dtype=np.int64) + level
+        deepest = max(deepest, int(running.max()))
+        level = int(running[-1])
+    return deepest
+
+
+def may_break_rules(body: bytes) -> bool:
+    """False when the body surely keeps the rules a fast parser does not check.
+
+    Pydantic's parser takes NaN and Infinity, any nesting that fits its own
+    limit and numbers of any length; validation rejects all of them where the
+    schema has them, but not inside a duplicate key that a later one shadows.
+    This screens the raw bytes in a few C passes (a substring search for NaN
+    and Infinity, a run of more than MAX_NUMBER_LENGTH number characters, a
+    bracket depth above MAX_DEPTH); a hit, possibly inside a string, is then
+    confirmed or cleared by :func:`strict_load`.
+    """
+    if b"NaN" in body or b"Infinity" in body:
+        return True
+    if len(body) > MAX_NUMBER_LENGTH and _LONG_RUN in body.translate(_NUMBER_TABLE):
+        return True
+    openings = body.count(b"[") + body.count(b"{")
+    return openings > MAX_DEPTH and _bracket_depth(body) > MAX_DEPTH
 
 
 def _reject_constant(name: str) -> Any:
@@ -50,13 +82,27 @@ def _checked_number(kind: type) -> Any:
     return parse
 
 
+class _JSONObject(dict[str, Any]):
+    """A parsed object that also keeps the values of keys a duplicate shadowed."""
+
+    every_value: list[Any]
+
+
+def _object(pairs: list[tuple[str, Any]]) -> _JSONObject:
+    result = _JSONObject(pairs)
+    result.every_value = [value for _, value in pairs]
+    return result
+
+
 def _depth(document: Any) -> int:
     deepest = 0
     stack: list[tuple[Any, int]] = [(document, 1)]
     while stack:
         node, level = stack.pop()
-        if isinstance(node, dict):
-            children: Any = node.values()
+        if isinstance(node, _JSONObject):
+            children: Any = node.every_value  # a shadowed duplicate counts too
+        elif isinstance(node, dict):
+            children = node.values()
         elif isinstance(node, list):
             children = node
         else:
@@ -71,8 +117,10 @@ def _depth(document: Any) -> int:
 def strict_load(body: bytes) -> Any:
     """The parsed document, or :class:`MalformedJSONError` saying which rule it breaks."""
     try:
+        # Strict UTF-8: json.loads(bytes) would also take UTF-16, UTF-32 and a BOM.
         document = json.loads(
-            body,
+            body.decode("utf-8"),
+            object_pairs_hook=_object,
             parse_constant=_reject_constant,
             parse_float=_checked_number(float),
             parse_int=_checked_number(int),

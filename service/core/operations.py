@@ -3,8 +3,8 @@
 Composition follows the contract: rotations R1, R2, …, Rn applied in that
 order about the fixed axes give q = qn ⋯ q2 q1; each about the axes moved by
 the ones before (intrinsic) gives q = q1 q2 ⋯ qn. Long products are reduced
-pairwise, which is vectorised over the list and keeps rounding growth
-logarithmic in n.
+pairwise (:func:`.quaternion.product`), which is vectorised over the list
+and keeps rounding growth logarithmic in n.
 """
 
 from __future__ import annotations
@@ -12,22 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from .arrays import FloatArray
-from .quaternion import conjugate, multiply, vector_norm
+
+__all__ = ["apply", "compose", "inverse", "power", "product"]
+from .quaternion import conjugate, product, vector_norm
 from .rotation import canonical, matrix_from_quaternion
-
-
-def product(factors: FloatArray) -> FloatArray:
-    """The Hamilton product of ``factors[0] factors[1] ⋯`` in written order.
-
-    ``factors`` is ``(n, ..., 4)``; the product is reduced pairwise, so the work
-    is O(n) but only O(log n) numpy calls.
-    """
-    stack = np.asarray(factors)
-    while stack.shape[0] > 1:
-        odd = stack.shape[0] % 2
-        paired = multiply(stack[0 : stack.shape[0] - odd : 2], stack[1::2])
-        stack = np.concatenate((paired, stack[-1:]), axis=0) if odd else paired
-    return np.asarray(stack[0])
 
 
 def compose(rotations: FloatArray, *, intrinsic: bool = False) -> FloatArray:

@@ -31,6 +31,51 @@ def add(p: FloatArray, q: FloatArray) -> FloatArray:
     return np.add(p, q)
 
 
+def total(terms: FloatArray) -> FloatArray:
+    """The sum of ``terms`` ``(n, ..., 4)`` over the first axis.
+
+    Where a partial sum overflows but the terms are finite, the sum is taken
+    again on the terms scaled down by a power of two (exact) and scaled back,
+    so (1e308) + (1e308) + (−1e308) is 1e308, not infinity.
+    """
+    terms = np.asarray(terms)
+    with np.errstate(over="ignore", invalid="ignore"):
+        result = np.sum(terms, axis=0)
+        if np.isfinite(result).all():
+            return np.asarray(result)
+        shift = int(np.ceil(np.log2(terms.shape[0]))) + 1
+        return np.asarray(np.ldexp(np.sum(np.ldexp(terms, -shift), axis=0), shift))
+
+
+def _split_scale(q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(m, e) with q = m · 2**e and the largest |component| of m in [0.5, 1) (m = 0 for 0)."""
+    exponent = np.frexp(np.max(np.abs(q), axis=-1))[1].astype(np.int64)
+    return np.ldexp(q, -exponent[..., None]), exponent
+
+
+def product(factors: FloatArray) -> FloatArray:
+    """The Hamilton product ``factors[0] factors[1] ⋯`` in written order.
+
+    ``factors`` is ``(n, ..., 4)``. Reduced pairwise (O(log n) numpy calls,
+    rounding growth logarithmic in n), each partial product carried as a
+    mantissa quaternion and a power of two, so no partial product overflows
+    or underflows unless the whole product does (1e200 · 1e200 · 1e-200).
+    """
+    mantissa, exponent = _split_scale(np.asarray(factors))
+    while mantissa.shape[0] > 1:
+        odd = mantissa.shape[0] % 2
+        even = mantissa.shape[0] - odd
+        paired, shift = _split_scale(multiply(mantissa[0:even:2], mantissa[1::2]))
+        paired_exponent = exponent[0:even:2] + exponent[1::2] + shift
+        if odd:
+            paired = np.concatenate((paired, mantissa[-1:]), axis=0)
+            paired_exponent = np.concatenate((paired_exponent, exponent[-1:]), axis=0)
+        mantissa, exponent = paired, paired_exponent
+    # Beyond ±2200 the result is infinite or 0 anyway; the clip keeps ldexp's int in range.
+    with np.errstate(over="ignore", under="ignore"):
+        return np.asarray(np.ldexp(mantissa[0], np.clip(exponent[0], -2200, 2200)[..., None]))
+
+
 def multiply(p: FloatArray, q: FloatArray) -> FloatArray:
     """The Hamilton product p q = p0 q0 − p·q + p0 q + q0 p + p × q.
 
@@ -156,12 +201,14 @@ def power(q: FloatArray, exponent: FloatArray | float) -> FloatArray:
     with np.errstate(divide="ignore", over="ignore"):
         # |q|^ρ = L^ρ s^ρ: each factor is in range wherever the result is.
         # (0**0 is 1 in numpy, as the contract wants; 0**positive is 0.)
-        # On 1-d arrays: numpy's 0-d power can differ from its array loop by an
-        # ulp, and a single must give the same bits as a batch holding it.
+        # numpy picks its power loop by shape and strides (0-d, broadcast and
+        # contiguous inputs can differ by an ulp); flat contiguous operands make
+        # a single give the same bits as a batch holding it.
         shape = largest.shape
+        rho_flat = _flat(rho_b, shape)
         magnitude = (
-            np.power(np.atleast_1d(largest), np.atleast_1d(rho_b))
-            * np.power(np.atleast_1d(scaled_size), np.atleast_1d(rho_b))
+            np.power(_flat(largest, shape), rho_flat)
+            * np.power(_flat(scaled_size, shape), rho_flat)
         ).reshape(shape)
     angle = rho_b * theta
     result = np.concatenate(
@@ -173,6 +220,10 @@ def power(q: FloatArray, exponent: FloatArray | float) -> FloatArray:
     )
     # An exponent of exactly 0 (−0.0 too) gives 1, whatever q is.
     return np.where((rho_b == 0)[..., None], IDENTITY, result)
+
+
+def _flat(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
+    return np.ascontiguousarray(np.broadcast_to(values, shape), dtype=np.float64).reshape(-1)
 
 
 def sinc(x: FloatArray) -> FloatArray:
