@@ -22,8 +22,6 @@ ANGLE_TOL = 1e-13
 #: The contract's promise for Euler output near gimbal lock.
 EULER_REPRODUCE_TOL = 1e-12
 
-X_AXIS = np.array([1.0, 0.0, 0.0])
-
 
 def hamilton(p: ArrayLike, q: ArrayLike) -> FloatArray:
     """Hamilton product p q = p0 q0 − p·q + p0 q + q0 p + p × q (vector form)."""

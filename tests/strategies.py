@@ -57,7 +57,8 @@ angles = st.floats(-4 * math.pi, 4 * math.pi, allow_nan=False)
 rotation_angles = st.floats(0.0, math.pi)
 #: Angles within 1e-12..1e-6 of 0, either sign, and 0 itself.
 angles_near_zero = st.one_of(
-    st.just(0.0), st.tuples(st.sampled_from((-1.0, 1.0)), small_offsets()).map(lambda t: t[0] * t[1])
+    st.just(0.0),
+    st.tuples(st.sampled_from((-1.0, 1.0)), small_offsets()).map(lambda t: t[0] * t[1]),
 )
 #: Angles within 1e-12..1e-6 of π, either side, and π itself.
 angles_near_pi = st.one_of(

@@ -10,6 +10,7 @@ EPS = 2.2e-16 times the scale of the exact result.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import mpmath
 import numpy as np
@@ -18,7 +19,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from service.core import InvalidValueError
-from service.core import quaternion as Q
+from service.core import quaternion as qa
 from tests.geometry import EPS
 from tests.strategies import exponents, general_quaternions, log_uniform, unit_vectors
 
@@ -101,13 +102,13 @@ def size_of(exact: MpQuat) -> float:
     return float(mp_norm(exact))
 
 
-# --- add, multiply, conjugate ----------------------------------------------------------
+# --- add, multiply, conjugate ---------------------------------------------------------------------
 
 
 @given(general_quaternions(), general_quaternions())
 def test_add_is_componentwise(p: np.ndarray, q: np.ndarray) -> None:
     expected = [a + b for a, b in zip(p.tolist(), q.tolist(), strict=True)]
-    assert Q.add(p, q).tolist() == expected
+    assert qa.add(p, q).tolist() == expected
 
 
 @given(general_quaternions(), general_quaternions())
@@ -115,37 +116,57 @@ def test_multiply_matches_multiplication_table(p: np.ndarray, q: np.ndarray) -> 
     exact = mp_mul(mp(p), mp(q))
     # Each component is a sum of four products: error <= ~4 EPS · sum |p_a q_b| <= 4 EPS |p||q|.
     bound = 5 * EPS * float(np.linalg.norm(p) * np.linalg.norm(q))
-    assert error(Q.multiply(p, q), exact) <= bound
+    assert error(qa.multiply(p, q), exact) <= bound
 
 
 @given(general_quaternions(), general_quaternions(), general_quaternions())
 def test_multiply_is_associative_and_not_commutative(
     p: np.ndarray, q: np.ndarray, r: np.ndarray
 ) -> None:
-    left = Q.multiply(Q.multiply(p, q), r)
-    right = Q.multiply(p, Q.multiply(q, r))
+    left = qa.multiply(qa.multiply(p, q), r)
+    right = qa.multiply(p, qa.multiply(q, r))
     scale = float(np.linalg.norm(p) * np.linalg.norm(q) * np.linalg.norm(r))
     np.testing.assert_allclose(left, right, rtol=0, atol=20 * EPS * scale)
     # pq − qp = 2 p × q: the commutator is exactly twice the cross product.
-    commutator = Q.multiply(p, q) - Q.multiply(q, p)
+    commutator = qa.multiply(p, q) - qa.multiply(q, p)
     cross = 2 * np.cross(p[1:], q[1:])
     bound = 20 * EPS * float(np.linalg.norm(p) * np.linalg.norm(q))
     np.testing.assert_allclose(commutator, np.concatenate(([0.0], cross)), rtol=0, atol=bound)
 
 
+@given(st.lists(general_quaternions(), min_size=1, max_size=8).map(np.stack))
+def test_total_is_the_componentwise_sum(terms: np.ndarray) -> None:
+    exact = [math.fsum(terms[:, c]) for c in range(4)]
+    bound = len(terms) * EPS * float(np.max(np.sum(np.abs(terms), axis=0)))
+    np.testing.assert_allclose(qa.total(terms), exact, rtol=0, atol=bound)
+
+
+def test_total_does_not_fail_on_intermediate_overflow() -> None:
+    big = np.finfo(np.float64).max / 2
+    terms = np.array([[big, 1.0, 0, 0], [big, 0, 1.0, 0], [-big, 0, 0, 1.0]])
+    np.testing.assert_array_equal(qa.total(terms), [big, 1.0, 1.0, 1.0])
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-200])
+def test_product_does_not_fail_on_intermediate_overflow(scale: float) -> None:
+    # (s i)(s j)(k / s) = s (ijk) = −s: the partial product s² is beyond float64.
+    factors = np.array([[0, scale, 0, 0], [0, 0, scale, 0], [0, 0, 0, 1 / scale]])
+    np.testing.assert_allclose(qa.product(factors), [-scale, 0, 0, 0], rtol=2 * EPS, atol=0)
+
+
 @given(general_quaternions())
 def test_conjugate_negates_the_vector_part(q: np.ndarray) -> None:
-    assert Q.conjugate(q).tolist() == [q[0], -q[1], -q[2], -q[3]]
+    assert qa.conjugate(q).tolist() == [q[0], -q[1], -q[2], -q[3]]
 
 
 @given(general_quaternions())
 def test_q_times_conjugate_is_the_squared_norm(q: np.ndarray) -> None:
     exact = mp_norm(mp(q)) ** 2
-    for product in (Q.multiply(q, Q.conjugate(q)), Q.multiply(Q.conjugate(q), q)):
+    for product in (qa.multiply(q, qa.conjugate(q)), qa.multiply(qa.conjugate(q), q)):
         assert error(product, [exact, 0, 0, 0]) <= 8 * EPS * float(exact)
 
 
-# --- norm and inverse -------------------------------------------------------------------
+# --- norm and inverse -----------------------------------------------------------------------------
 
 extreme_quaternions = st.tuples(unit_vectors(4), log_uniform(1e-300, 1e300)).map(
     lambda t: t[0] * t[1]
@@ -156,14 +177,14 @@ any_scale = st.one_of(general_quaternions(), extreme_quaternions)
 @given(any_scale)
 def test_norm_is_exact_at_every_scale(q: np.ndarray) -> None:
     exact = mp_norm(mp(q))
-    got = Q.norm(q)
+    got = qa.norm(q)
     assert abs(mpmath.mpf(float(got)) - exact) <= 4 * EPS * exact
 
 
 @pytest.mark.parametrize("scale", [1e-200, 1e200, 1e-300, 1e300])
 def test_norm_does_not_overflow_or_underflow(scale: float) -> None:
     q = np.array([3.0, 4.0, 12.0, 84.0]) * scale  # |(3, 4, 12, 84)| = 85
-    assert Q.norm(q) == pytest.approx(85 * scale, rel=2 * EPS)
+    assert qa.norm(q) == pytest.approx(85 * scale, rel=2 * EPS)
 
 
 @given(any_scale)
@@ -171,13 +192,13 @@ def test_inverse_is_conjugate_over_squared_norm(q: np.ndarray) -> None:
     qm = mp(q)
     n2 = mp_norm(qm) ** 2
     exact = [qm[0] / n2] + [-x / n2 for x in qm[1:]]
-    assert error(Q.inverse(q), exact) <= 10 * EPS * size_of(exact)
+    assert error(qa.inverse(q), exact) <= 10 * EPS * size_of(exact)
 
 
 @given(general_quaternions())
 def test_inverse_times_q_is_one(q: np.ndarray) -> None:
-    inv = Q.inverse(q)
-    for product in (Q.multiply(q, inv), Q.multiply(inv, q)):
+    inv = qa.inverse(q)
+    for product in (qa.multiply(q, inv), qa.multiply(inv, q)):
         np.testing.assert_allclose(product, [1.0, 0.0, 0.0, 0.0], rtol=0, atol=20 * EPS)
 
 
@@ -185,10 +206,10 @@ def test_inverse_times_q_is_one(q: np.ndarray) -> None:
 def test_inverse_at_extreme_scales(scale: float) -> None:
     q = np.array([1.0, -2.0, 2.0, 4.0]) * scale  # |q|² = 25 scale²
     expected = np.array([1.0, 2.0, -2.0, -4.0]) / 25 / scale
-    np.testing.assert_allclose(Q.inverse(q), expected, rtol=4 * EPS, atol=0)
+    np.testing.assert_allclose(qa.inverse(q), expected, rtol=4 * EPS, atol=0)
 
 
-# --- exp and log --------------------------------------------------------------------------
+# --- exp and log ----------------------------------------------------------------------------------
 
 
 @given(general_quaternions(1e-10, 50.0))
@@ -197,13 +218,13 @@ def test_exp_matches_closed_form(q: np.ndarray) -> None:
     v_size = float(np.linalg.norm(q[1:]))
     # cos|v| and sin|v| inherit |v|'s relative rounding as an absolute error ~EPS |v|.
     bound = 8 * EPS * (1 + v_size) * size_of(exact)
-    assert error(Q.exp(q), exact) <= bound
+    assert error(qa.exp(q), exact) <= bound
 
 
 @given(general_quaternions(1e-10, 3.0))
 def test_exp_matches_taylor_series(q: np.ndarray) -> None:
     exact = mp_exp_series(mp(q))
-    assert error(Q.exp(q), exact) <= 16 * EPS * size_of(exact)
+    assert error(qa.exp(q), exact) <= 16 * EPS * size_of(exact)
 
 
 @pytest.mark.parametrize(
@@ -214,7 +235,7 @@ def test_exp_near_zero_vector_part_is_exact(v_size: float) -> None:
     axis = np.array([2.0, -3.0, 6.0]) / 7.0
     q = np.concatenate(([0.25], v_size * axis))
     exact = mp_exp(mp(q))
-    got = Q.exp(q)
+    got = qa.exp(q)
     assert error(got, exact) <= 4 * EPS * size_of(exact)
     if v_size > 0:
         # the vector part must be accurate relative to itself, not just to |e^q|
@@ -225,13 +246,13 @@ def test_exp_near_zero_vector_part_is_exact(v_size: float) -> None:
 @given(any_scale)
 def test_log_matches_closed_form(q: np.ndarray) -> None:
     exact = mp_log(mp(q))
-    assert error(Q.log(q), exact) <= 8 * EPS * max(1.0, size_of(exact))
+    assert error(qa.log(q), exact) <= 8 * EPS * max(1.0, size_of(exact))
 
 
 @pytest.mark.parametrize("scale", [1e-200, 1e200])
 def test_log_at_extreme_scales(scale: float) -> None:
     q = np.array([0.0, 3.0, 0.0, 4.0]) * scale  # |q| = 5 scale, θ = π/2
-    got = Q.log(q)
+    got = qa.log(q)
     assert got[0] == pytest.approx(math.log(5) + math.log(scale), rel=2 * EPS)
     np.testing.assert_allclose(got[1:], [0.6 * math.pi / 2, 0, 0.8 * math.pi / 2], rtol=2 * EPS)
 
@@ -239,37 +260,37 @@ def test_log_at_extreme_scales(scale: float) -> None:
 @given(general_quaternions(1e-10, 1e10))
 def test_exp_of_log_is_q(q: np.ndarray) -> None:
     np.testing.assert_allclose(
-        Q.exp(Q.log(q)), q, rtol=0, atol=64 * EPS * float(np.linalg.norm(q))
+        qa.exp(qa.log(q)), q, rtol=0, atol=64 * EPS * float(np.linalg.norm(q))
     )
 
 
 @pytest.mark.parametrize("r", [1.0, 2.0, 0.5, 1e-200, 1e200])
 def test_log_of_negative_real_uses_x_axis(r: float) -> None:
     for q in (np.array([-r, 0.0, 0.0, 0.0]), np.array([-r, -0.0, -0.0, -0.0])):
-        got = Q.log(q)
+        got = qa.log(q)
         assert got[0] == pytest.approx(math.log(r), rel=EPS, abs=EPS)
         assert got[1:].tolist() == [math.pi, 0.0, 0.0]
 
 
 @pytest.mark.parametrize("r", [1.0, 3.0, 1e-200])
 def test_log_of_positive_real_is_real(r: float) -> None:
-    got = Q.log(np.array([r, 0.0, 0.0, 0.0]))
+    got = qa.log(np.array([r, 0.0, 0.0, 0.0]))
     assert got[0] == pytest.approx(math.log(r), rel=EPS, abs=EPS)
     assert got[1:].tolist() == [0.0, 0.0, 0.0]
 
 
 def test_log_of_pure_unit_is_half_pi_times_axis() -> None:
-    got = Q.log(np.array([0.0, 0.0, 0.0, -1.0]))
+    got = qa.log(np.array([0.0, 0.0, 0.0, -1.0]))
     np.testing.assert_array_equal(got, [0.0, 0.0, 0.0, -math.pi / 2])
 
 
-# --- power ---------------------------------------------------------------------------------
+# --- power ----------------------------------------------------------------------------------------
 
 
 @given(general_quaternions(), exponents)
 def test_power_matches_closed_form(q: np.ndarray, rho: float) -> None:
     exact = mp_power(mp(q), rho)
-    assert error(Q.power(q, rho), exact) <= 32 * EPS * (1 + abs(rho)) * size_of(exact)
+    assert error(qa.power(q, rho), exact) <= 32 * EPS * (1 + abs(rho)) * size_of(exact)
 
 
 @given(general_quaternions(1e-3, 1e3), st.integers(-4, 5))
@@ -279,21 +300,21 @@ def test_integer_power_is_repeated_product(q: np.ndarray, n: int) -> None:
     exact = [mpmath.mpf(1), mpmath.mpf(0), mpmath.mpf(0), mpmath.mpf(0)]
     for _ in range(abs(n)):
         exact = mp_mul(exact, base)
-    assert error(Q.power(q, float(n)), exact) <= 32 * EPS * (1 + abs(n)) * size_of(exact)
+    assert error(qa.power(q, float(n)), exact) <= 32 * EPS * (1 + abs(n)) * size_of(exact)
 
 
 @given(st.tuples(unit_vectors(4), log_uniform(1e-200, 1e200)).map(lambda t: t[0] * t[1]))
 def test_power_at_extreme_scales(q: np.ndarray) -> None:
     for rho in (0.5, -0.5, 1.0, -1.0):
         exact = mp_power(mp(q), rho)
-        assert error(Q.power(q, rho), exact) <= 64 * EPS * size_of(exact)
+        assert error(qa.power(q, rho), exact) <= 64 * EPS * size_of(exact)
 
 
 @given(general_quaternions(1e-3, 1e3), exponents, exponents)
 def test_power_adds_exponents(q: np.ndarray, a: float, b: float) -> None:
     # q^a q^b = q^(a+b): all three share the axis u, so they commute.
-    left = Q.multiply(Q.power(q, a), Q.power(q, b))
-    right = Q.power(q, a + b)
+    left = qa.multiply(qa.power(q, a), qa.power(q, b))
+    right = qa.power(q, a + b)
     scale = float(np.linalg.norm(q)) ** (a + b)
     np.testing.assert_allclose(left, right, rtol=0, atol=200 * EPS * scale)
 
@@ -304,40 +325,40 @@ def test_power_adds_exponents(q: np.ndarray, a: float, b: float) -> None:
     [[0.0, 0.0, 0.0, 0.0], [-0.0, 0.0, -0.0, 0.0], [2.0, -1.0, 3.0, 0.5], [-5.0, 0, 0, 0]],
 )
 def test_zero_exponent_gives_one(q: list[float], rho: float) -> None:
-    got = Q.power(np.array(q), rho)
+    got = qa.power(np.array(q), rho)
     np.testing.assert_array_equal(got, [1.0, 0.0, 0.0, 0.0])
 
 
 @pytest.mark.parametrize("rho", [0.5, 1.0, 3.0, 1e-300])
 def test_zero_to_positive_power_is_zero(rho: float) -> None:
-    np.testing.assert_array_equal(Q.power(np.zeros(4), rho), np.zeros(4))
+    np.testing.assert_array_equal(qa.power(np.zeros(4), rho), np.zeros(4))
 
 
 def test_power_of_negative_real_uses_x_axis() -> None:
-    got = Q.power(np.array([-4.0, 0.0, 0.0, 0.0]), 0.5)  # 2 (cos π/2 + i sin π/2)
+    got = qa.power(np.array([-4.0, 0.0, 0.0, 0.0]), 0.5)  # 2 (cos π/2 + i sin π/2)
     np.testing.assert_allclose(got, [0.0, 2.0, 0.0, 0.0], rtol=0, atol=4 * EPS)
 
 
 def test_power_batched_exponent() -> None:
     q = np.array([0.0, 0.0, 2.0, 0.0])  # 2 j: θ = π/2
-    got = Q.power(q, np.array([0.0, 1.0, 2.0, -1.0]))
+    got = qa.power(q, np.array([0.0, 1.0, 2.0, -1.0]))
     expected = [[1, 0, 0, 0], [0, 0, 2, 0], [-4, 0, 0, 0], [0, 0, -0.5, 0]]
     np.testing.assert_allclose(got, expected, rtol=0, atol=8 * EPS)
 
 
-# --- zero quaternion -----------------------------------------------------------------------
+# --- zero quaternion ------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
     ("operation", "word"),
     [
-        (Q.inverse, "inverse"),
-        (Q.log, "logarithm"),
-        (lambda q: Q.power(q, -1.0), "negative power"),
-        (lambda q: Q.power(q, -1e-300), "negative power"),
+        (qa.inverse, "inverse"),
+        (qa.log, "logarithm"),
+        (lambda q: qa.power(q, -1.0), "negative power"),
+        (lambda q: qa.power(q, -1e-300), "negative power"),
     ],
 )
-def test_zero_quaternion_raises(operation, word: str) -> None:  # type: ignore[no-untyped-def]
+def test_zero_quaternion_raises(operation: Callable[[np.ndarray], np.ndarray], word: str) -> None:
     with pytest.raises(InvalidValueError, match=word) as info:
         operation(np.array([0.0, -0.0, 0.0, 0.0]))
     assert "zero" in info.value.reason
