@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 from fastapi import FastAPI
@@ -37,5 +38,22 @@ def build_openapi(app: FastAPI) -> dict[str, Any]:
     schemas = spec.setdefault("components", {}).setdefault("schemas", {})
     for name, schema in definitions.get("$defs", {}).items():
         schemas.setdefault(name, schema)
+    for schema in schemas.values():
+        _state_defaults_in_words(schema)
     app.openapi_schema = spec
     return spec
+
+
+def _state_defaults_in_words(schema: dict[str, Any]) -> None:
+    """Move each property's ``default`` into its description.
+
+    SDK generators read a documented default as "always present": openapi-typescript
+    makes such a property required, so a TypeScript caller would have to send every
+    `convention`, `order` and `degrees`. In a request they are optional (the server
+    fills them in), which is what a property outside ``required`` and without a
+    ``default`` says to every generator; the description still names the default.
+    """
+    for field in schema.get("properties", {}).values():
+        if "default" in field:
+            default = json.dumps(field.pop("default"))
+            field["description"] = f"{field['description'].rstrip()} Default: {default}."

@@ -14,7 +14,13 @@ from .settings import Settings, get_settings
 def create_app(settings: Settings | None = None) -> FastAPI:
     # No redirect from a trailing slash: a 307 with an empty body is not an answer
     # an SDK expects; the path is simply not found (problem+json 404).
-    application = FastAPI(title="Rotation service", version="1.0.0", redirect_slashes=False)
+    application = FastAPI(
+        title="Rotation service",
+        version="1.0.0",
+        redirect_slashes=False,
+        # Operation ids name SDK functions: `health`, not FastAPI's `health_health_get`.
+        generate_unique_id_function=lambda route: route.name,
+    )
     application.state.settings = settings or get_settings()
     install_error_handlers(application)
     application.include_router(rotations.router)

@@ -5,17 +5,16 @@ These quaternions are never normalised: [w, x, y, z] is w + xi + yj + zk.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated
 
 from pydantic import ConfigDict, Field, model_validator
 from pydantic.config import JsonDict
 
 from .base import Omittable, ResponseModel, StrictModel
-from .rotations import Quat4OrBatch, Quat4Out
+from .rotations import Quat4OrBatch, Quat4Out, QuaternionOrder
 
-Order = Literal["wxyz", "xyzw"]
 OrderField = Annotated[
-    Order,
+    QuaternionOrder,
     Field(
         description="Component order of the output quaternion (the key of the result).",
         examples=["wxyz"],
@@ -43,7 +42,14 @@ class QuaternionValue(StrictModel):
             raise ValueError("give exactly one of wxyz or xyzw")
         return self
 
-    model_config = ConfigDict(json_schema_extra={"examples": [{"wxyz": [1, 2, 3, 4]}]})
+    # "Exactly one of the keys" in the schema's terms.
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"wxyz": [1, 2, 3, 4]}],
+            "minProperties": 1,
+            "maxProperties": 1,
+        }
+    )
 
 
 QuaternionField = Annotated[
@@ -122,6 +128,8 @@ class QuaternionPowerRequest(StrictModel):
 
 class QuaternionValueOut(ResponseModel):
     """Exactly one of the keys, as the request's order asks."""
+
+    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
 
     wxyz: Omittable[Quat4Out | list[Quat4Out]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[0, 0, 0, 1]]

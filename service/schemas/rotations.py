@@ -10,6 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field, Tag, model_validator
 from pydantic.config import JsonDict
+from typing_extensions import TypeAliasType
 
 from .base import Omittable, ResponseModel, StrictModel, batch_discriminator, fixed_size
 
@@ -48,7 +49,42 @@ NumberOrBatch = Annotated[
     batch_discriminator(0),
 ]
 
-Convention = Literal["active", "passive"]
+# Enumerations used by several models are named type aliases: the spec then holds
+# each once, as a component schema, and SDK generators make one enum of it
+# (e.g. one Python `Convention`, not a ConvertRequestConvention, an
+# InverseRequestConvention, ...). Validation is that of the plain Literal.
+Convention = TypeAliasType(
+    "Convention",
+    Annotated[
+        Literal["active", "passive"],
+        Field(
+            description="Active: matrices map vectors to their rotated images; passive: they "
+            "transform coordinates into the rotated frame.",
+            examples=["passive"],
+        ),
+    ],
+)
+QuaternionOrder = TypeAliasType(
+    "QuaternionOrder",
+    Annotated[
+        Literal["wxyz", "xyzw"],
+        Field(
+            description="Component order of a quaternion: scalar first (wxyz) or last (xyzw).",
+            examples=["wxyz"],
+        ),
+    ],
+)
+
+# Sequences as JSON Schema patterns (what the server checks, so that a schema-valid
+# sequence is an accepted one): letters x, y, z in either case, no two neighbours equal.
+SEQUENCE_PATTERN = (
+    "^(?:[xX](?:[yY][xXzZ]?|[zZ][xXyY]?)?|[yY](?:[xX][yYzZ]?|[zZ][xXyY]?)?"
+    "|[zZ](?:[xX][yYzZ]?|[yY][xXzZ]?)?)$"
+)
+OUTPUT_SEQUENCE_PATTERN = (
+    "^(?:[xX](?:[yY][xXzZ]|[zZ][xXyY])|[yY](?:[xX][yYzZ]|[zZ][xXyY])"
+    "|[zZ](?:[xX][yYzZ]|[yY][xXzZ]))$"
+)
 TYPE_DESCRIPTION = "The representation: this object's tag."
 CONVENTION_DESCRIPTION = (
     "active (default): a matrix maps a vector to its rotated image, v' = M v, and apply "
@@ -79,8 +115,13 @@ class QuaternionRotation(StrictModel):
             raise ValueError("give exactly one of wxyz or xyzw")
         return self
 
+    # "Exactly one of wxyz, xyzw" in the schema's terms: `type` and one key, no others.
     model_config = ConfigDict(
-        json_schema_extra={"examples": [{"type": "quaternion", "wxyz": [1, 0, 0, 0]}]}
+        json_schema_extra={
+            "examples": [{"type": "quaternion", "wxyz": [1, 0, 0, 0]}],
+            "minProperties": 2,
+            "maxProperties": 2,
+        }
     )
 
 
@@ -107,6 +148,7 @@ class EulerRotation(StrictModel):
     sequence: str = Field(
         description="1 to 3 letters of x, y, z (case-insensitive), no two neighbours equal.",
         examples=["zyx"],
+        json_schema_extra={"pattern": SEQUENCE_PATTERN},
     )
     angles: AnglesOrBatch = Field(
         description="One angle per letter, or N such lists.", examples=[[0.1, 0.2, 0.3]]
@@ -164,7 +206,13 @@ RotationField = Annotated[
     ),
 ]
 
-OutputKind = Literal["quaternion", "matrix", "axis_angle", "rotation_vector", "euler"]
+OutputKind = TypeAliasType(
+    "OutputKind",
+    Annotated[
+        Literal["quaternion", "matrix", "axis_angle", "rotation_vector", "euler"],
+        Field(description="A representation of a rotation result.", examples=["quaternion"]),
+    ],
+)
 DEFAULT_INCLUDE: list[OutputKind] = ["quaternion", "matrix", "axis_angle", "rotation_vector"]
 
 
@@ -174,6 +222,7 @@ class EulerOutputSpec(StrictModel):
     sequence: str = Field(
         description="3 letters of x, y, z (Tait–Bryan, e.g. zyx, or proper Euler, e.g. zxz).",
         examples=["zyx"],
+        json_schema_extra={"pattern": OUTPUT_SEQUENCE_PATTERN},
     )
     intrinsic: bool = Field(
         True, description="About the moving axes (true) or the fixed axes.", examples=[True]
@@ -188,7 +237,7 @@ class OutputSpec(StrictModel):
         description="Representations to return. 'euler' defaults to intrinsic zyx.",
         examples=[["quaternion", "euler"]],
     )
-    quaternion_order: Literal["wxyz", "xyzw"] = Field(
+    quaternion_order: QuaternionOrder = Field(
         "wxyz", description="Component order of the output quaternion.", examples=["xyzw"]
     )
     euler: Omittable[EulerOutputSpec] = Field(
@@ -313,6 +362,8 @@ HALF = 0.7071067811865476
 
 class QuaternionOut(ResponseModel):
     """Exactly one of the keys, as output.quaternion_order asks; canonical (w >= 0)."""
+
+    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
 
     wxyz: Omittable[Quat4Out | list[Quat4Out]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[HALF, 0, 0, HALF]]
