@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import FastAPI
 
 from .api_docs import build_openapi
+from .docs import install_docs
 from .errors import install_error_handlers
 from .routes import quaternions, rotations
 from .schemas.health import Health
@@ -18,11 +19,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="Rotation service",
         version="1.0.0",
         redirect_slashes=False,
+        # /docs and /redoc from local assets (service.docs), not FastAPI's CDN pages.
+        docs_url=None,
+        redoc_url=None,
         # Operation ids name SDK functions: `health`, not FastAPI's `health_health_get`.
         generate_unique_id_function=lambda route: route.name,
     )
     application.state.settings = settings or get_settings()
     install_error_handlers(application)
+    install_docs(application)
     application.include_router(rotations.router)
     application.include_router(quaternions.router)
 

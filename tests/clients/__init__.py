@@ -1,0 +1,1 @@
+"""SDKs generated from openapi/openapi.json, used against a live server."""
