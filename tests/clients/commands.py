@@ -1,0 +1,35 @@
+"""The SDK commands the README gives, as the tests run them (a test checks the README has them).
+
+The README's commands write into ``build/sdk/`` (ignored by git); the tests
+run the same commands with the output in a temporary folder instead.
+"""
+
+from __future__ import annotations
+
+SPEC = "openapi/openapi.json"
+
+PYTHON_SDK_DIR = "build/sdk/python"
+PYTHON_GENERATE = [
+    "openapi-python-client",
+    "generate",
+    "--path",
+    SPEC,
+    "--output-path",
+    PYTHON_SDK_DIR,
+    "--overwrite",
+    "--fail-on-warning",
+]
+PYTHON_INSTALL = ["pip", "install", PYTHON_SDK_DIR]
+#: The import name openapi-python-client derives from the spec's title.
+PYTHON_PACKAGE = "rotation_service_client"
+
+TYPESCRIPT_SDK_FILE = "src/rotation-service.d.ts"
+TYPESCRIPT_INSTALL = [
+    ["npm", "install", "openapi-fetch@0.17.0"],
+    ["npm", "install", "--save-dev", "openapi-typescript@7.13.0", "typescript@5.9.3"],
+]
+TYPESCRIPT_GENERATE = ["npx", "openapi-typescript", SPEC, "--output", TYPESCRIPT_SDK_FILE]
+
+
+def shell(command: list[str]) -> str:
+    return " ".join(command)

@@ -1,0 +1,341 @@
+"""The Python SDK, generated from openapi/openapi.json, against a live uvicorn.
+
+Every operation of the spec is called through the SDK, and its answer
+checked by value (i j = k, a quarter turn, ...); 422s come back as the SDK's
+typed ``Problem``. A new operation without a check here fails the coverage
+test, so the SDK tests cannot fall behind the spec.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import pytest
+
+from tests.clients import commands
+
+pytestmark = pytest.mark.usefixtures("python_sdk")
+
+HALF = math.sqrt(0.5)
+QUICKSTART = Path(__file__).parent / "python" / "quickstart.py"
+
+
+def sdk(module: str = "") -> ModuleType:
+    return importlib.import_module(f"{commands.PYTHON_PACKAGE}{module}")
+
+
+def call(operation: str, body: Any, server_url: str) -> Any:
+    """``api.<tag>.<operation>.sync`` with a client that raises on undocumented statuses."""
+    tag = operation.split("_", 1)[0]
+    endpoint = sdk(f".api.{tag}.{operation}")
+    client = sdk().Client(base_url=server_url, raise_on_unexpected_status=True)
+    with client:
+        return endpoint.sync(client=client, body=body)
+
+
+def close(actual: Any, expected: Any, tolerance: float = 1e-12) -> bool:
+    if isinstance(expected, list | tuple):
+        return (
+            isinstance(actual, list | tuple)
+            and len(actual) == len(expected)
+            and all(close(a, e, tolerance) for a, e in zip(actual, expected, strict=True))
+        )
+    return isinstance(actual, int | float) and abs(actual - expected) <= tolerance
+
+
+def problem(answer: Any, status: int, pointer: str) -> None:
+    models = sdk(".models")
+    assert isinstance(answer, models.Problem), answer
+    assert answer.status == status
+    assert answer.type_ == "about:blank"
+    assert [item.pointer for item in answer.errors][:1] == [pointer], answer.errors
+
+
+# --- one check per operation --------------------------------------------------------
+
+
+def check_rotations_convert(url: str) -> None:
+    m = sdk(".models")
+    quarter = m.AxisAngleRotation(type_="axis_angle", axis=[0, 0, 1], angle=90, degrees=True)
+    everything = m.OutputSpec(
+        include=[m.OutputKind.QUATERNION, m.OutputKind.MATRIX, m.OutputKind.EULER],
+        degrees=True,
+    )
+    result = call("rotations_convert", m.ConvertRequest(rotation=quarter, output=everything), url)
+    assert isinstance(result, m.RotationResponse)
+    rotation = result.rotation
+    assert close(rotation.quaternion.wxyz, [HALF, 0, 0, HALF], 1e-15)
+    assert close(rotation.matrix, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], 1e-15)
+    assert rotation.euler.sequence == "zyx" and rotation.euler.intrinsic is True
+    assert close(rotation.euler.angles, [90, 0, 0], 1e-12)
+    assert rotation.euler.gimbal_lock is False
+    assert rotation.degrees is True
+
+    # The seed paper's tracking sequence, passive: R = R_y(45°) R_z(30°).
+    tracking = m.EulerRotation(
+        type_="euler", sequence="zy", angles=[30, 45], intrinsic=True, degrees=True
+    )
+    passive = call(
+        "rotations_convert",
+        m.ConvertRequest(
+            rotation=tracking,
+            convention=m.Convention.PASSIVE,
+            output=m.OutputSpec(include=[m.OutputKind.MATRIX]),
+        ),
+        url,
+    )
+    c, s = math.cos(math.radians(30)), math.sin(math.radians(30))
+    ry = [[HALF, 0, -HALF], [0, 1, 0], [HALF, 0, HALF]]  # passive R_y(45°)
+    rz = [[c, s, 0], [-s, c, 0], [0, 0, 1]]  # passive R_z(30°)
+    expected = [[sum(ry[i][k] * rz[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+    assert close(passive.rotation.matrix, expected, 1e-15)
+
+    # A batch of two quaternions, scalar last, to axis-angle and rotation vectors.
+    batch = m.QuaternionRotation(type_="quaternion", xyzw=[[0, 0, 0, 1], [1, 0, 0, 0]])
+    batched = call(
+        "rotations_convert",
+        m.ConvertRequest(
+            rotation=batch,
+            output=m.OutputSpec(
+                include=[m.OutputKind.AXIS_ANGLE, m.OutputKind.ROTATION_VECTOR],
+                quaternion_order=m.QuaternionOrder.XYZW,
+            ),
+        ),
+        url,
+    )
+    assert close(batched.rotation.axis_angle.axis, [[1, 0, 0], [1, 0, 0]])
+    assert close(batched.rotation.axis_angle.angle, [0, math.pi])
+    assert close(batched.rotation.rotation_vector, [[0, 0, 0], [math.pi, 0, 0]])
+    assert isinstance(batched.rotation.quaternion, sdk(".types").Unset)  # not included
+
+    zero = m.QuaternionRotation(type_="quaternion", wxyz=[0, 0, 0, 0])
+    problem(call("rotations_convert", m.ConvertRequest(rotation=zero), url), 422, "/rotation/wxyz")
+
+
+def check_rotations_compose(url: str) -> None:
+    m = sdk(".models")
+    about_z = m.AxisAngleRotation(type_="axis_angle", axis=[0, 0, 1], angle=90, degrees=True)
+    about_x = m.RotationVectorRotation(type_="rotation_vector", vector=[math.pi / 2, 0, 0])
+    out = m.OutputSpec(include=[m.OutputKind.AXIS_ANGLE], degrees=True)
+    # z first, then the fixed x: 120° about (1, -1, 1)/sqrt(3).
+    fixed = call(
+        "rotations_compose", m.ComposeRequest(rotations=[about_z, about_x], output=out), url
+    )
+    third = 1 / math.sqrt(3)
+    assert close(fixed.rotation.axis_angle.axis, [third, -third, third], 1e-15)
+    assert close(fixed.rotation.axis_angle.angle, 120, 1e-12)
+    # About the moving axes: the same as the reverse order about the fixed ones.
+    moving = call(
+        "rotations_compose",
+        m.ComposeRequest(rotations=[about_z, about_x], intrinsic=True, output=out),
+        url,
+    )
+    assert close(moving.rotation.axis_angle.axis, [third, third, third], 1e-15)
+
+    # Every representation in one list: the identity matrix, a quaternion, Euler angles.
+    identity = m.MatrixRotation(type_="matrix", matrix=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    half_z = m.QuaternionRotation(type_="quaternion", wxyz=[HALF, 0, 0, HALF])
+    minus_z = m.EulerRotation(
+        type_="euler", sequence="z", angles=[-90], intrinsic=False, degrees=True
+    )
+    nothing = call(
+        "rotations_compose",
+        m.ComposeRequest(
+            rotations=[identity, half_z, minus_z],
+            output=m.OutputSpec(include=[m.OutputKind.QUATERNION]),
+        ),
+        url,
+    )
+    assert close(nothing.rotation.quaternion.wxyz, [1, 0, 0, 0], 1e-15)
+
+    reflection = m.MatrixRotation(type_="matrix", matrix=[[-1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    answer = call("rotations_compose", m.ComposeRequest(rotations=[about_z, reflection]), url)
+    problem(answer, 422, "/rotations/1/matrix")
+
+
+def check_rotations_inverse(url: str) -> None:
+    m = sdk(".models")
+    vector = m.RotationVectorRotation(type_="rotation_vector", vector=[0, 0, 0.5])
+    out = m.OutputSpec(include=[m.OutputKind.ROTATION_VECTOR])
+    result = call("rotations_inverse", m.InverseRequest(rotation=vector, output=out), url)
+    assert close(result.rotation.rotation_vector, [0, 0, -0.5], 1e-15)
+    assert result.rotation.degrees is False
+
+    bad = m.EulerRotation(type_="euler", sequence="zz", angles=[1, 2], intrinsic=True)
+    problem(
+        call("rotations_inverse", m.InverseRequest(rotation=bad), url), 422, "/rotation/sequence"
+    )
+
+
+def check_rotations_power(url: str) -> None:
+    m = sdk(".models")
+    quarter_y = m.AxisAngleRotation(type_="axis_angle", axis=[0, 1, 0], angle=90, degrees=True)
+    out = m.OutputSpec(include=[m.OutputKind.AXIS_ANGLE], degrees=True)
+    half = call(
+        "rotations_power", m.PowerRequest(rotation=quarter_y, exponent=0.5, output=out), url
+    )
+    assert close(half.rotation.axis_angle.axis, [0, 1, 0], 1e-15)
+    assert close(half.rotation.axis_angle.angle, 45, 1e-12)
+
+    zero_axis = m.AxisAngleRotation(type_="axis_angle", axis=[0, 0, 0], angle=1)
+    answer = call("rotations_power", m.PowerRequest(rotation=zero_axis, exponent=2), url)
+    problem(answer, 422, "/rotation/axis")
+
+
+def check_rotations_apply(url: str) -> None:
+    m = sdk(".models")
+    quarter = m.AxisAngleRotation(type_="axis_angle", axis=[0, 0, 1], angle=math.pi / 2)
+    active = call(
+        "rotations_apply", m.ApplyRequest(rotation=quarter, vectors=[[1, 0, 0], [0, 1, 0]]), url
+    )
+    assert close(active.vectors, [[0, 1, 0], [-1, 0, 0]], 1e-15)
+    passive = call(
+        "rotations_apply",
+        m.ApplyRequest(rotation=quarter, vectors=[1, 0, 0], convention=m.Convention.PASSIVE),
+        url,
+    )
+    assert close(passive.vectors, [0, -1, 0], 1e-15)
+
+    answer = call("rotations_apply", m.ApplyRequest(rotation=quarter, vectors=[1, 0]), url)
+    problem(answer, 422, "/vectors/2")
+
+
+def check_quaternions_multiply(url: str) -> None:
+    m = sdk(".models")
+    i, j, k = ([0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1])
+    ij = call(
+        "quaternions_multiply",
+        m.MultiplyRequest(factors=[m.QuaternionValue(wxyz=i), m.QuaternionValue(wxyz=j)]),
+        url,
+    )
+    assert ij.quaternion.wxyz == k
+    ijk = call(
+        "quaternions_multiply",
+        m.MultiplyRequest(
+            factors=[m.QuaternionValue(wxyz=q) for q in (i, j, k)],
+            order=m.QuaternionOrder.XYZW,
+        ),
+        url,
+    )
+    assert ijk.quaternion.xyzw == [0, 0, 0, -1]
+
+    both = m.QuaternionValue(wxyz=i, xyzw=i)
+    answer = call("quaternions_multiply", m.MultiplyRequest(factors=[both]), url)
+    problem(answer, 422, "/factors/0")
+
+
+def check_quaternions_add(url: str) -> None:
+    m = sdk(".models")
+    terms = [m.QuaternionValue(wxyz=[1, 2, 3, 4]), m.QuaternionValue(wxyz=[0.5, 0, 0, -4])]
+    result = call("quaternions_add", m.AddRequest(terms=terms), url)
+    assert result.quaternion.wxyz == [1.5, 2, 3, 0]
+
+
+def check_quaternions_conjugate(url: str) -> None:
+    m = sdk(".models")
+    body = m.UnaryRequest(quaternion=m.QuaternionValue(wxyz=[[1, 2, 3, 4], [0, 0, 0, 1]]))
+    result = call("quaternions_conjugate", body, url)
+    assert result.quaternion.wxyz == [[1, -2, -3, -4], [0, 0, 0, -1]]
+
+
+def check_quaternions_inverse(url: str) -> None:
+    m = sdk(".models")
+    body = m.UnaryRequest(
+        quaternion=m.QuaternionValue(wxyz=[0, 0, 2, 0]), order=m.QuaternionOrder.XYZW
+    )
+    result = call("quaternions_inverse", body, url)
+    assert result.quaternion.xyzw == [0, -0.5, 0, 0]
+    zero = m.UnaryRequest(quaternion=m.QuaternionValue(wxyz=[0, 0, 0, 0]))
+    problem(call("quaternions_inverse", zero, url), 422, "/quaternion/wxyz")
+
+
+def check_quaternions_exp(url: str) -> None:
+    m = sdk(".models")
+    body = m.UnaryRequest(quaternion=m.QuaternionValue(wxyz=[0, math.pi, 0, 0]))
+    result = call("quaternions_exp", body, url)
+    assert close(result.quaternion.wxyz, [-1, 0, 0, 0], 1e-15)
+
+
+def check_quaternions_log(url: str) -> None:
+    m = sdk(".models")
+    body = m.UnaryRequest(quaternion=m.QuaternionValue(wxyz=[-1, 0, 0, 0]))
+    result = call("quaternions_log", body, url)
+    assert close(result.quaternion.wxyz, [0, math.pi, 0, 0], 1e-15)
+    zero = m.UnaryRequest(quaternion=m.QuaternionValue(xyzw=[0, 0, 0, 0]))
+    problem(call("quaternions_log", zero, url), 422, "/quaternion/xyzw")
+
+
+def check_quaternions_norm(url: str) -> None:
+    m = sdk(".models")
+    batch = m.QuaternionValue(wxyz=[[1, 2, 2, 4], [3, 0, 4, 0]])
+    assert call("quaternions_norm", m.NormRequest(quaternion=batch), url).norm == [5, 5]
+    single = m.QuaternionValue(xyzw=[1e-200, 0, 0, 1e-200])
+    norm = call("quaternions_norm", m.NormRequest(quaternion=single), url).norm
+    assert close(norm, math.sqrt(2) * 1e-200, 1e-215)
+
+
+def check_quaternions_power(url: str) -> None:
+    m = sdk(".models")
+    body = m.QuaternionPowerRequest(quaternion=m.QuaternionValue(wxyz=[0, 0, 0, 4]), exponent=0.5)
+    result = call("quaternions_power", body, url)
+    assert close(result.quaternion.wxyz, [math.sqrt(2), 0, 0, math.sqrt(2)], 1e-15)
+    zero = m.QuaternionPowerRequest(quaternion=m.QuaternionValue(wxyz=[0, 0, 0, 0]), exponent=-1)
+    problem(call("quaternions_power", zero, url), 422, "/quaternion/wxyz")
+
+
+def check_health(url: str) -> None:
+    health = sdk(".api.health.health")
+    with sdk().Client(base_url=url, raise_on_unexpected_status=True) as client:
+        assert health.sync(client=client) == sdk(".models").Health(status="ok")
+
+
+CHECKS: dict[str, Callable[[str], None]] = {
+    name.removeprefix("check_"): check
+    for name, check in dict(globals()).items()
+    if name.startswith("check_") and callable(check)
+}
+
+
+def test_every_operation_has_a_check(operation_ids: set[str]) -> None:
+    assert operation_ids - CHECKS.keys() == set(), "operations without an SDK check"
+    assert CHECKS.keys() - operation_ids == set(), "checks of operations not in the spec"
+
+
+@pytest.mark.parametrize("operation", sorted(CHECKS))
+def test_operation_through_the_sdk(operation: str, server_url: str) -> None:
+    CHECKS[operation](server_url)
+
+
+def test_undocumented_status_raises_the_sdk_error(server_url: str) -> None:
+    """The SDK's own error type for a status the spec does not list (here a 404)."""
+    m = sdk(".models")
+    errors = sdk(".errors")
+    client = sdk().Client(base_url=f"{server_url}/nowhere", raise_on_unexpected_status=True)
+    body = m.UnaryRequest(quaternion=m.QuaternionValue(wxyz=[1, 0, 0, 0]))
+    with client, pytest.raises(errors.UnexpectedStatus) as raised:
+        sdk(".api.quaternions.quaternions_conjugate").sync(client=client, body=body)
+    assert raised.value.status_code == 404
+
+
+def test_readme_quickstart_runs(python_sdk: Path, server_url: str) -> None:
+    result = subprocess.run(
+        [sys.executable, str(QUICKSTART)],
+        env={**os.environ, "ROTATION_URL": server_url, "PYTHONPATH": str(python_sdk)},
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.splitlines() == [
+        "[0.0, 0.0, 0.0, 1.0]",
+        "[90.0, 0.0, 0.0]",
+        "422 /rotation/axis",
+    ]

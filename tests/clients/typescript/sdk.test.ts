@@ -1,0 +1,345 @@
+// The TypeScript SDK (openapi-typescript types + openapi-fetch), generated from
+// openapi/openapi.json, against a live server: every operation, checked by value,
+// 422s as typed Problem bodies. tsc --strict compiles this file against the
+// generated types first, so a spec change that breaks callers fails here too.
+// Run by tests/clients/test_typescript_sdk.py with ROTATION_URL and OPENAPI_SPEC set.
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import { after, test } from "node:test";
+import createClient from "openapi-fetch";
+import type { components, paths } from "./rotation-service.js";
+
+type Problem = components["schemas"]["Problem"];
+type Rotation = components["schemas"]["ConvertRequest"]["rotation"];
+
+const baseUrl = process.env.ROTATION_URL;
+const specPath = process.env.OPENAPI_SPEC;
+if (!baseUrl || !specPath) throw new Error("set ROTATION_URL and OPENAPI_SPEC");
+
+const client = createClient<paths>({ baseUrl });
+const called = new Set<string>();
+client.use({
+  onRequest({ request }) {
+    called.add(`${request.method} ${new URL(request.url).pathname}`);
+    return undefined;
+  },
+});
+
+const HALF = Math.SQRT1_2;
+const THIRD = 1 / Math.sqrt(3);
+
+/** The data of a 2xx answer; anything else fails with the problem body. */
+function ok<T>(result: { data?: T; error?: unknown; response: Response }): T {
+  if (result.data === undefined || result.error !== undefined) {
+    assert.fail(`HTTP ${result.response.status}: ${JSON.stringify(result.error)}`);
+  }
+  return result.data;
+}
+
+/** The typed problem body of an error answer, checked against its status and first pointer. */
+function problem(
+  result: { data?: unknown; error?: Problem; response: Response },
+  status: number,
+  pointer: string,
+): Problem {
+  assert.equal(result.data, undefined);
+  assert.ok(result.error, `expected HTTP ${status}, got ${result.response.status}`);
+  const body: Problem = result.error;
+  assert.equal(result.response.status, status);
+  assert.equal(result.response.headers.get("content-type"), "application/problem+json");
+  assert.equal(body.status, status);
+  assert.equal(body.type, "about:blank");
+  assert.equal(body.errors?.[0]?.pointer, pointer);
+  return body;
+}
+
+function close(actual: unknown, expected: unknown, tolerance = 1e-12): void {
+  if (Array.isArray(expected)) {
+    assert.ok(Array.isArray(actual), `expected an array, got ${JSON.stringify(actual)}`);
+    assert.equal(actual.length, expected.length);
+    expected.forEach((item, index) => close(actual[index], item, tolerance));
+    return;
+  }
+  assert.equal(typeof actual, "number");
+  assert.ok(
+    Math.abs((actual as number) - (expected as number)) <= tolerance,
+    `${actual} is not within ${tolerance} of ${expected}`,
+  );
+}
+
+const quarterZ: Rotation = { type: "axis_angle", axis: [0, 0, 1], angle: 90, degrees: true };
+
+test("rotations_convert", async () => {
+  const { rotation } = ok(
+    await client.POST("/v1/rotations/convert", {
+      body: { rotation: quarterZ, output: { include: ["quaternion", "matrix", "euler"], degrees: true } },
+    }),
+  );
+  close(rotation.quaternion?.wxyz, [HALF, 0, 0, HALF], 1e-15);
+  close(rotation.matrix, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], 1e-15);
+  assert.equal(rotation.euler?.sequence, "zyx");
+  assert.equal(rotation.euler?.intrinsic, true);
+  close(rotation.euler?.angles, [90, 0, 0]);
+  assert.equal(rotation.euler?.gimbal_lock, false);
+  assert.equal(rotation.degrees, true);
+  assert.equal(rotation.axis_angle, undefined); // not included
+
+  // The seed paper's tracking sequence, passive: R = R_y(45°) R_z(30°).
+  const passive = ok(
+    await client.POST("/v1/rotations/convert", {
+      body: {
+        rotation: { type: "euler", sequence: "zy", angles: [30, 45], intrinsic: true, degrees: true },
+        convention: "passive",
+        output: { include: ["matrix"] },
+      },
+    }),
+  );
+  const [c, s] = [Math.cos(Math.PI / 6), Math.sin(Math.PI / 6)];
+  close(
+    passive.rotation.matrix,
+    [
+      [HALF * c, HALF * s, -HALF],
+      [-s, c, 0],
+      [HALF * c, HALF * s, HALF],
+    ],
+    1e-15,
+  );
+
+  // A batch of two quaternions, scalar last.
+  const batch = ok(
+    await client.POST("/v1/rotations/convert", {
+      body: {
+        rotation: { type: "quaternion", xyzw: [[0, 0, 0, 1], [1, 0, 0, 0]] },
+        output: { include: ["axis_angle", "rotation_vector"] },
+      },
+    }),
+  );
+  close(batch.rotation.axis_angle?.axis, [[1, 0, 0], [1, 0, 0]]);
+  close(batch.rotation.axis_angle?.angle, [0, Math.PI]);
+  close(batch.rotation.rotation_vector, [[0, 0, 0], [Math.PI, 0, 0]]);
+
+  problem(
+    await client.POST("/v1/rotations/convert", {
+      body: { rotation: { type: "quaternion", wxyz: [0, 0, 0, 0] } },
+    }),
+    422,
+    "/rotation/wxyz",
+  );
+});
+
+test("rotations_compose", async () => {
+  const aboutX: Rotation = { type: "rotation_vector", vector: [Math.PI / 2, 0, 0] };
+  const fixed = ok(
+    await client.POST("/v1/rotations/compose", {
+      body: { rotations: [quarterZ, aboutX], output: { include: ["axis_angle"], degrees: true } },
+    }),
+  );
+  close(fixed.rotation.axis_angle?.axis, [THIRD, -THIRD, THIRD], 1e-15);
+  close(fixed.rotation.axis_angle?.angle, 120);
+  const moving = ok(
+    await client.POST("/v1/rotations/compose", {
+      body: { rotations: [quarterZ, aboutX], intrinsic: true, output: { include: ["axis_angle"] } },
+    }),
+  );
+  close(moving.rotation.axis_angle?.axis, [THIRD, THIRD, THIRD], 1e-15);
+
+  const identity = ok(
+    await client.POST("/v1/rotations/compose", {
+      body: {
+        rotations: [
+          { type: "matrix", matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]] },
+          { type: "quaternion", wxyz: [HALF, 0, 0, HALF] },
+          { type: "euler", sequence: "z", angles: [-90], intrinsic: false, degrees: true },
+        ],
+        output: { include: ["quaternion"] },
+      },
+    }),
+  );
+  close(identity.rotation.quaternion?.wxyz, [1, 0, 0, 0], 1e-15);
+
+  problem(
+    await client.POST("/v1/rotations/compose", {
+      body: { rotations: [quarterZ, { type: "matrix", matrix: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]] }] },
+    }),
+    422,
+    "/rotations/1/matrix",
+  );
+});
+
+test("rotations_inverse", async () => {
+  const inverse = ok(
+    await client.POST("/v1/rotations/inverse", {
+      body: {
+        rotation: { type: "rotation_vector", vector: [0, 0, 0.5] },
+        output: { include: ["rotation_vector"] },
+      },
+    }),
+  );
+  close(inverse.rotation.rotation_vector, [0, 0, -0.5], 1e-15);
+  problem(
+    await client.POST("/v1/rotations/inverse", {
+      body: { rotation: { type: "euler", sequence: "zz", angles: [1, 2], intrinsic: true } },
+    }),
+    422,
+    "/rotation/sequence",
+  );
+});
+
+test("rotations_power", async () => {
+  const half = ok(
+    await client.POST("/v1/rotations/power", {
+      body: {
+        rotation: { type: "axis_angle", axis: [0, 1, 0], angle: 90, degrees: true },
+        exponent: 0.5,
+        output: { include: ["axis_angle"], degrees: true },
+      },
+    }),
+  );
+  close(half.rotation.axis_angle?.axis, [0, 1, 0], 1e-15);
+  close(half.rotation.axis_angle?.angle, 45);
+  problem(
+    await client.POST("/v1/rotations/power", {
+      body: { rotation: { type: "axis_angle", axis: [0, 0, 0], angle: 1 }, exponent: 2 },
+    }),
+    422,
+    "/rotation/axis",
+  );
+});
+
+test("rotations_apply", async () => {
+  const quarter: Rotation = { type: "axis_angle", axis: [0, 0, 1], angle: Math.PI / 2 };
+  const active = ok(
+    await client.POST("/v1/rotations/apply", {
+      body: { rotation: quarter, vectors: [[1, 0, 0], [0, 1, 0]] },
+    }),
+  );
+  close(active.vectors, [[0, 1, 0], [-1, 0, 0]], 1e-15);
+  const passive = ok(
+    await client.POST("/v1/rotations/apply", {
+      body: { rotation: quarter, vectors: [1, 0, 0], convention: "passive" },
+    }),
+  );
+  close(passive.vectors, [0, -1, 0], 1e-15);
+  problem(
+    await client.POST("/v1/rotations/apply", { body: { rotation: quarter, vectors: [1, 0] } }),
+    422,
+    "/vectors/2",
+  );
+});
+
+test("quaternions_multiply", async () => {
+  const ij = ok(
+    await client.POST("/v1/quaternions/multiply", {
+      body: { factors: [{ wxyz: [0, 1, 0, 0] }, { wxyz: [0, 0, 1, 0] }] },
+    }),
+  );
+  assert.deepEqual(ij.quaternion.wxyz, [0, 0, 0, 1]);
+  const ijk = ok(
+    await client.POST("/v1/quaternions/multiply", {
+      body: {
+        factors: [{ wxyz: [0, 1, 0, 0] }, { wxyz: [0, 0, 1, 0] }, { xyzw: [0, 0, 1, 0] }],
+        order: "xyzw",
+      },
+    }),
+  );
+  assert.deepEqual(ijk.quaternion.xyzw, [0, 0, 0, -1]);
+  problem(
+    await client.POST("/v1/quaternions/multiply", {
+      body: { factors: [{ wxyz: [0, 1, 0, 0], xyzw: [1, 0, 0, 0] }] },
+    }),
+    422,
+    "/factors/0",
+  );
+});
+
+test("quaternions_add", async () => {
+  const sum = ok(
+    await client.POST("/v1/quaternions/add", {
+      body: { terms: [{ wxyz: [1, 2, 3, 4] }, { wxyz: [0.5, 0, 0, -4] }] },
+    }),
+  );
+  assert.deepEqual(sum.quaternion.wxyz, [1.5, 2, 3, 0]);
+});
+
+test("quaternions_conjugate", async () => {
+  const conjugate = ok(
+    await client.POST("/v1/quaternions/conjugate", {
+      body: { quaternion: { wxyz: [[1, 2, 3, 4], [0, 0, 0, 1]] } },
+    }),
+  );
+  assert.deepEqual(conjugate.quaternion.wxyz, [[1, -2, -3, -4], [0, 0, 0, -1]]);
+});
+
+test("quaternions_inverse", async () => {
+  const inverse = ok(
+    await client.POST("/v1/quaternions/inverse", {
+      body: { quaternion: { wxyz: [0, 0, 2, 0] }, order: "xyzw" },
+    }),
+  );
+  assert.deepEqual(inverse.quaternion.xyzw, [0, -0.5, 0, 0]);
+  problem(
+    await client.POST("/v1/quaternions/inverse", { body: { quaternion: { wxyz: [0, 0, 0, 0] } } }),
+    422,
+    "/quaternion/wxyz",
+  );
+});
+
+test("quaternions_exp", async () => {
+  const exp = ok(
+    await client.POST("/v1/quaternions/exp", { body: { quaternion: { wxyz: [0, Math.PI, 0, 0] } } }),
+  );
+  close(exp.quaternion.wxyz, [-1, 0, 0, 0], 1e-15);
+});
+
+test("quaternions_log", async () => {
+  const log = ok(
+    await client.POST("/v1/quaternions/log", { body: { quaternion: { wxyz: [-1, 0, 0, 0] } } }),
+  );
+  close(log.quaternion.wxyz, [0, Math.PI, 0, 0], 1e-15);
+  problem(
+    await client.POST("/v1/quaternions/log", { body: { quaternion: { xyzw: [0, 0, 0, 0] } } }),
+    422,
+    "/quaternion/xyzw",
+  );
+});
+
+test("quaternions_norm", async () => {
+  const norms = ok(
+    await client.POST("/v1/quaternions/norm", {
+      body: { quaternion: { wxyz: [[1, 2, 2, 4], [3, 0, 4, 0]] } },
+    }),
+  );
+  assert.deepEqual(norms.norm, [5, 5]);
+});
+
+test("quaternions_power", async () => {
+  const root = ok(
+    await client.POST("/v1/quaternions/power", {
+      body: { quaternion: { wxyz: [0, 0, 0, 4] }, exponent: 0.5 },
+    }),
+  );
+  close(root.quaternion.wxyz, [Math.SQRT2, 0, 0, Math.SQRT2], 1e-15);
+  problem(
+    await client.POST("/v1/quaternions/power", {
+      body: { quaternion: { wxyz: [0, 0, 0, 0] }, exponent: -1 },
+    }),
+    422,
+    "/quaternion/wxyz",
+  );
+});
+
+test("health", async () => {
+  assert.deepEqual(ok(await client.GET("/health")), { status: "ok" });
+});
+
+after(() => {
+  // Every operation of the spec went through the SDK (the spec, not this file, is the list).
+  const spec = JSON.parse(readFileSync(specPath, "utf8")) as {
+    paths: Record<string, Record<string, unknown>>;
+  };
+  const operations = Object.entries(spec.paths).flatMap(([path, methods]) =>
+    Object.keys(methods).map((method) => `${method.toUpperCase()} ${path}`),
+  );
+  assert.deepEqual([...called].filter((call) => !operations.includes(call)), []);
+  assert.deepEqual(operations.filter((operation) => !called.has(operation)), []);
+});
