@@ -1,0 +1,81 @@
+"""schemathesis against a live uvicorn: the server keeps every promise the spec makes.
+
+It runs its CLI on the checked-in openapi/openapi.json, with a fixed seed and
+a bounded number of examples per operation, in all its phases (the spec's
+examples, the coverage of boundaries and invalid values, and fuzzing with
+valid and invalid data), and all its checks but one:
+
+- ``not_a_server_error``: no 5xx, whatever the input;
+- ``status_code_conformance``: only the statuses the spec documents;
+- ``content_type_conformance``, ``response_headers_conformance`` and
+  ``response_schema_conformance``: every answer is the one declared;
+- ``negative_data_rejection``: a request the schema forbids is a 4xx;
+- ``unsupported_method``, ``allow_header_conformance``, ``missing_required_header``
+  and the rest.
+
+``positive_data_acceptance`` (every schema-valid request is accepted) is left
+out, because the contract has rules no JSON Schema can state, and so the
+spec cannot carry them: an axis or a quaternion of norm below 1e-12, a matrix
+that is not a rotation to 1e-6, a determinant <= 0, one Euler angle per
+letter of the sequence, batched inputs of one request with the same N,
+results that overflow float64 (exp of [1000, 0, 0, 0]), the zero quaternion's
+inverse and log. schemathesis finds those at once and rightly gets a 422
+(run this command with that check included to see them). What the schema can
+state, it does: exactly one of wxyz or xyzw (minProperties/maxProperties),
+the Euler sequence letters (a pattern), fixed lengths, no unknown fields.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from tests.clients import tooling
+from tests.live_server import running_server
+
+SPEC = tooling.ROOT / "openapi" / "openapi.json"
+SEED = 20240611
+MAX_EXAMPLES = 100
+TIMEOUT = 900
+
+
+@pytest.fixture(scope="module")
+def server_url() -> Iterator[str]:
+    with running_server() as base:
+        yield base
+
+
+def schemathesis_command(base_url: str) -> list[str]:
+    return [
+        str(tooling.venv_tool("schemathesis")),
+        "run",
+        str(SPEC),
+        f"--url={base_url}",
+        "--checks=all",
+        "--exclude-checks=positive_data_acceptance",
+        "--mode=all",
+        f"--seed={SEED}",
+        f"--max-examples={MAX_EXAMPLES}",
+        "--workers=1",
+        "--generation-database=none",
+        "--request-timeout=30",
+        "--no-color",
+    ]
+
+
+def test_schemathesis_finds_nothing(server_url: str, tmp_path: Path) -> None:
+    # From a folder of its own: schemathesis keeps a cache of what it found in its cwd.
+    result = tooling.run(
+        schemathesis_command(server_url),
+        cwd=tmp_path,
+        timeout=TIMEOUT,
+        env={"PYTHONIOENCODING": "utf-8"},
+    )
+    output = result.stdout + result.stderr
+    assert "No issues found" in output, output
+    spec = json.loads(SPEC.read_text(encoding="utf-8"))
+    operations = sum(len(methods) for methods in spec["paths"].values())
+    assert f"Tested: {operations}\n" in output, output  # every operation, none skipped
