@@ -17,11 +17,15 @@ PYTHON_GENERATE = [
     "--output-path",
     PYTHON_SDK_DIR,
     "--overwrite",
-    "--fail-on-warning",
 ]
 PYTHON_INSTALL = ["pip", "install", PYTHON_SDK_DIR]
 #: The import name openapi-python-client derives from the spec's title.
 PYTHON_PACKAGE = "rotation_service_client"
+#: Warnings the Python generator may give, each detail line with the reason it is
+#: expected (e.g. "Unsupported content type application/x-npy": openapi-python-client
+#: models JSON, form, multipart and octet-stream bodies, and skips other media types).
+#: Any other warning fails the SDK tests: it means a part of the spec left out.
+PYTHON_EXPECTED_WARNINGS: dict[str, str] = {}
 
 TYPESCRIPT_SDK_FILE = "src/rotation-service.d.ts"
 TYPESCRIPT_INSTALL = [

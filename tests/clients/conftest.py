@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -38,12 +39,25 @@ def operation_ids(spec: dict[str, Any]) -> set[str]:
     }
 
 
+def generator_warnings(output: str) -> list[str]:
+    """openapi-python-client's warnings and errors, one block each ("WARNING parsing ...")."""
+    blocks = re.split(r"^(?=(?:WARNING|ERROR) )", output, flags=re.MULTILINE)
+    return [block for block in blocks if block.startswith(("WARNING ", "ERROR "))]
+
+
+def expected_warning(block: str) -> bool:
+    return block.startswith("WARNING ") and any(
+        f"\n{detail}\n" in block for detail in commands.PYTHON_EXPECTED_WARNINGS
+    )
+
+
 @pytest.fixture(scope="session")
 def python_sdk(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     """Generate the Python SDK as the README says, install it, put it on sys.path.
 
-    ``--fail-on-warning`` makes any part of the spec the generator cannot model
-    a failure here, not a silently missing method or model.
+    Any warning of the generator (a part of the spec it could not model, so a
+    missing method or model) fails here, but those the spec means to give
+    (``commands.PYTHON_EXPECTED_WARNINGS``).
     """
     work = tmp_path_factory.mktemp("python-sdk")
     project = work / "project"
@@ -51,7 +65,9 @@ def python_sdk(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     generate[0] = str(tooling.venv_tool(generate[0]))
     generate[generate.index(commands.PYTHON_SDK_DIR)] = str(project)
     result = tooling.run(generate, timeout=GENERATE_TIMEOUT, env=tooling.venv_env())
-    assert "warning" not in (result.stdout + result.stderr).lower(), result.stdout + result.stderr
+    output = result.stdout + result.stderr
+    unexpected = [w for w in generator_warnings(output) if not expected_warning(w)]
+    assert not unexpected, f"openapi-python-client could not model parts of the spec:\n{output}"
 
     # `pip install` of the generated project (the README's step), into a folder of
     # its own: its dependencies (httpx, attrs) are the test environment's already.

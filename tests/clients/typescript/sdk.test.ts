@@ -16,7 +16,8 @@ const baseUrl = process.env.ROTATION_URL;
 const specPath = process.env.OPENAPI_SPEC;
 if (!baseUrl || !specPath) throw new Error("set ROTATION_URL and OPENAPI_SPEC");
 
-const client = createClient<paths>({ baseUrl });
+// Every answer typed as its JSON media type, whatever other media an operation offers.
+const client = createClient<paths, "application/json" | "application/problem+json">({ baseUrl });
 const called = new Set<string>();
 client.use({
   onRequest({ request }) {
