@@ -9,6 +9,13 @@ Lists of rotations or quaternions (compose, multiply, add) are converted in
 groups: all single items of one kind are stacked and converted by one
 vectorised core call, so a list of a million rotations costs a handful of
 numpy calls rather than a million.
+
+A single rotation (convert, inverse, power, and apply to one vector) takes
+:mod:`service.core.single` instead, the same arithmetic in Python floats: on
+3- and 4-element arrays numpy's per-call overhead, not the math, is the cost.
+Its results are bit for bit the array path's; wherever it declines (an
+input to reject, an extreme scale, a matrix, which needs an SVD), the array
+path runs, so errors and edge cases are the array path's own.
 """
 
 from __future__ import annotations
@@ -21,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from . import core
-from .core import InvalidValueError
+from .core import InvalidValueError, single
 from .core.arrays import FloatArray, batch_size, non_negative_zero
 from .errors import ProblemError, invalid, problem_from_core
 from .schemas import quaternions as qs
@@ -341,6 +348,80 @@ def rotation_result(q: FloatArray, output: rs.OutputSpec, passive: bool) -> dict
     return {"rotation": result}
 
 
+def _single_quaternion(rotation: RotationModel) -> single.Quaternion | None:
+    """The unit quaternion of an unbatched rotation by the scalar path, or None to take the
+    array path (a batch, a matrix, or an input the scalar path declines)."""
+    if isinstance(rotation, rs.AxisAngleRotation):
+        if isinstance(rotation.axis, tuple) and isinstance(rotation.angle, float):
+            return single.quaternion_from_axis_angle(
+                rotation.axis, rotation.angle, degrees=rotation.degrees
+            )
+    elif isinstance(rotation, rs.QuaternionRotation):
+        if isinstance(rotation.wxyz, tuple):
+            return single.quaternion_from_wxyz(rotation.wxyz)
+        if isinstance(rotation.xyzw, tuple):
+            return single.quaternion_from_xyzw(rotation.xyzw)
+    elif isinstance(rotation, rs.RotationVectorRotation):
+        if isinstance(rotation.vector, tuple):
+            return single.quaternion_from_rotation_vector(rotation.vector, degrees=rotation.degrees)
+    elif isinstance(rotation, rs.EulerRotation):
+        angles = rotation.angles
+        if angles and all(isinstance(angle, float) for angle in angles):
+            return single.quaternion_from_euler(
+                rotation.sequence,
+                angles,  # type: ignore[arg-type]  # checked: a list of floats, not of lists
+                intrinsic=rotation.intrinsic,
+                degrees=rotation.degrees,
+            )
+    return None
+
+
+def _single_rotation_result(
+    q: single.Quaternion, output: rs.OutputSpec, passive: bool
+) -> dict[str, Any]:
+    """:func:`rotation_result` of one unit quaternion, by the scalar path: the same keys
+    and the same bits, as plain lists and floats."""
+    q = single.canonical(q)
+    include = set(output.include)
+    euler = output.euler
+    if euler is not None:
+        include.add("euler")
+    scale = core.DEGREES_PER_RADIAN if output.degrees else 1.0
+    result: dict[str, Any] = {}
+    if "quaternion" in include:
+        if output.quaternion_order == "wxyz":
+            result["quaternion"] = {"wxyz": list(q)}
+        else:
+            result["quaternion"] = {"xyzw": [q[1], q[2], q[3], q[0]]}
+    if "matrix" in include:
+        matrix = single.matrix_from_quaternion(q)
+        if passive:
+            matrix = single.transpose(matrix)
+        result["matrix"] = [[value + 0.0 for value in row] for row in matrix]
+    if "axis_angle" in include or "rotation_vector" in include:
+        axis, angle = single.axis_angle_from_quaternion(q)
+        scaled = angle * scale
+        if "axis_angle" in include:
+            result["axis_angle"] = {"axis": list(axis), "angle": scaled}
+        if "rotation_vector" in include:
+            result["rotation_vector"] = [value * scaled + 0.0 for value in axis]
+    if "euler" in include:
+        spec = euler or rs.EulerOutputSpec(sequence="zyx", intrinsic=True)
+        try:
+            sequence = core.parse_sequence(spec.sequence, for_output=True)
+        except InvalidValueError as error:
+            raise problem_from_core(error.within("output", "euler", "sequence")) from None
+        angles, lock = single.euler_from_quaternion(q, sequence, intrinsic=spec.intrinsic)
+        result["euler"] = {
+            "sequence": sequence,
+            "intrinsic": spec.intrinsic,
+            "angles": [value * scale + 0.0 for value in angles],
+            "gimbal_lock": lock,
+        }
+    result["degrees"] = output.degrees
+    return {"rotation": result}
+
+
 def _wire(value: Any) -> Any:
     """numpy 0-d results as plain Python scalars; arrays pass through to orjson."""
     array = np.asarray(value)
@@ -362,6 +443,9 @@ def _validate_output(output: rs.OutputSpec) -> None:
 def convert(request: rs.ConvertRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
+    one = _single_quaternion(request.rotation)
+    if one is not None:
+        return _single_rotation_result(one, request.output, passive)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, Batches(max_batch))
     return rotation_result(q, request.output, passive)
 
@@ -378,6 +462,9 @@ def compose(request: rs.ComposeRequest, max_batch: int) -> dict[str, Any]:
 def inverse(request: rs.InverseRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
+    one = _single_quaternion(request.rotation)
+    if one is not None:
+        return _single_rotation_result(single.inverse(one), request.output, passive)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, Batches(max_batch))
     return rotation_result(core.inverse(q), request.output, passive)
 
@@ -385,6 +472,10 @@ def inverse(request: rs.InverseRequest, max_batch: int) -> dict[str, Any]:
 def power(request: rs.PowerRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
+    one = _single_quaternion(request.rotation)
+    raised = None if one is None else single.power(one, request.exponent)
+    if raised is not None:
+        return _single_rotation_result(raised, request.output, passive)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, Batches(max_batch))
     result = core.power(q, request.exponent)
     _require_finite(result, ("exponent",), "exponent × angle is not finite in float64")
@@ -393,12 +484,19 @@ def power(request: rs.PowerRequest, max_batch: int) -> dict[str, Any]:
 
 def apply(request: rs.ApplyRequest, max_batch: int) -> dict[str, Any]:
     passive = request.convention == "passive"
+    if isinstance(request.vectors, tuple):
+        one = _single_quaternion(request.rotation)
+        rotated_one = None if one is None else single.apply(one, request.vectors, passive=passive)
+        if rotated_one is not None and all(map(math.isfinite, rotated_one)):
+            return {"vectors": [value + 0.0 for value in rotated_one]}
     batches = Batches(max_batch)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, batches)
     vectors = batches.array(("vectors",), request.vectors, (3,))
     rotated = core.apply(q, vectors, passive=passive)
     _require_finite(rotated, ("vectors",), "the rotated vectors overflow float64")
-    return {"vectors": non_negative_zero(rotated)}
+    # In place (-0.0 + 0.0 is 0.0): rotated is the core's own new array, and a copy
+    # of a million vectors would be one more array's worth of peak memory.
+    return {"vectors": np.add(rotated, 0.0, out=rotated)}
 
 
 # --- /v1/quaternions -------------------------------------------------------------------

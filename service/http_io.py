@@ -14,6 +14,7 @@ NaN) and validate Python objects element by element. Here instead:
 
 from __future__ import annotations
 
+import math
 from typing import Any, TypeVar
 
 import numpy as np
@@ -90,7 +91,12 @@ def _non_finite_leaf(content: Any, path: tuple[str, ...] = ()) -> tuple[str, ...
     if isinstance(content, np.ndarray) and content.dtype.kind == "f":
         return None if np.isfinite(content).all() else path
     if isinstance(content, float):
-        return None if np.isfinite(content) else path
+        return None if math.isfinite(content) else path
+    if isinstance(content, list | tuple):
+        # Small results (the scalar path's) are plain lists of floats, or of such lists.
+        for item in content:
+            if _non_finite_leaf(item) is not None:
+                return path
     return None
 
 
