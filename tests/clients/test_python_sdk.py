@@ -8,6 +8,7 @@ test, so the SDK tests cannot fall behind the spec.
 
 from __future__ import annotations
 
+import asyncio
 import importlib
 import math
 import os
@@ -323,6 +324,29 @@ def test_undocumented_status_raises_the_sdk_error(server_url: str) -> None:
     with client, pytest.raises(errors.UnexpectedStatus) as raised:
         sdk(".api.quaternions.quaternions_conjugate").sync(client=client, body=body)
     assert raised.value.status_code == 404
+
+
+def test_error_answer_in_detail(server_url: str) -> None:
+    """``sync_detailed``: the HTTP status and headers beside the typed Problem."""
+    m = sdk(".models")
+    zero = m.ConvertRequest(rotation=m.QuaternionRotation(type_="quaternion", wxyz=[0, 0, 0, 0]))
+    with sdk().Client(base_url=server_url) as client:
+        answer = sdk(".api.rotations.rotations_convert").sync_detailed(client=client, body=zero)
+    assert answer.status_code == 422
+    assert answer.headers["content-type"] == "application/problem+json"
+    assert isinstance(answer.parsed, m.Problem) and answer.parsed.status == 422
+
+
+def test_async_client(server_url: str) -> None:
+    m = sdk(".models")
+    factors = [m.QuaternionValue(wxyz=[0, 1, 0, 0]), m.QuaternionValue(wxyz=[0, 0, 1, 0])]
+    multiply = sdk(".api.quaternions.quaternions_multiply")
+
+    async def product() -> Any:
+        async with sdk().Client(base_url=server_url) as client:
+            return await multiply.asyncio(client=client, body=m.MultiplyRequest(factors=factors))
+
+    assert asyncio.run(product()).quaternion.wxyz == [0, 0, 0, 1]  # i j = k
 
 
 def test_readme_quickstart_runs(python_sdk: Path, server_url: str) -> None:
