@@ -1,15 +1,17 @@
 """Runtime settings, read once from the environment (prefix ``ROTATION_``).
 
-Every setting is documented in the README with its environment variable.
+Every setting is documented in the README's Settings table with its
+environment variable (a test keeps the two in step).
 """
 
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import Literal
+from typing import Annotated, Any, Literal
+from urllib.parse import urlsplit
 
-from pydantic import Field
-from pydantic_settings import BaseSettings, SettingsConfigDict
+from pydantic import Field, field_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 
 class Settings(BaseSettings):
@@ -31,8 +33,68 @@ class Settings(BaseSettings):
         "(ROTATION_MAX_BODY_BYTES). One more is 413.",
     )
     log_level: Literal["critical", "error", "warning", "info", "debug"] = Field(
-        "info", description="uvicorn log level (ROTATION_LOG_LEVEL)."
+        "info", description="Level of the service's and uvicorn's logs (ROTATION_LOG_LEVEL)."
     )
+    access_log: bool = Field(
+        True,
+        description="One JSON line per request, at level info, written after the response "
+        "is sent (ROTATION_ACCESS_LOG).",
+    )
+    cors_origins: Annotated[list[str], NoDecode] = Field(
+        default_factory=list,
+        description="Browser origins allowed by CORS, comma-separated, or * for any "
+        "(ROTATION_CORS_ORIGINS). Empty (the default): no CORS headers at all.",
+    )
+    graceful_timeout: int = Field(
+        8,
+        ge=0,
+        description="Seconds a stopping worker waits for requests in flight before it "
+        "closes them (ROTATION_GRACEFUL_TIMEOUT); keep it below the orchestrator's grace "
+        "period (docker stop: 10 s by default).",
+    )
+    keep_alive_timeout: int = Field(
+        5,
+        ge=1,
+        description="Seconds an idle keep-alive connection stays open "
+        "(ROTATION_KEEP_ALIVE_TIMEOUT); behind a load balancer, make it longer than the "
+        "balancer's idle timeout.",
+    )
+    forwarded_allow_ips: str = Field(
+        "127.0.0.1",
+        description="Comma-separated proxy addresses (or *) whose X-Forwarded-For and "
+        "X-Forwarded-Proto are trusted for the client address in the access log "
+        "(ROTATION_FORWARDED_ALLOW_IPS).",
+    )
+
+    @field_validator("cors_origins", mode="before")
+    @classmethod
+    def _split_origins(cls, value: Any) -> Any:
+        # Comma-separated in the environment; a list when given in code.
+        if isinstance(value, str):
+            return [part.strip() for part in value.split(",") if part.strip()]
+        return value
+
+    @field_validator("cors_origins")
+    @classmethod
+    def _check_origins(cls, origins: list[str]) -> list[str]:
+        for origin in origins:
+            if origin == "*":
+                continue
+            parts = urlsplit(origin)
+            # A browser's Origin header is scheme://host[:port], never with a path:
+            # "https://app.example/" would silently match nothing.
+            if (
+                parts.scheme not in ("http", "https")
+                or not parts.netloc
+                or parts.path
+                or parts.query
+                or parts.fragment
+            ):
+                raise ValueError(
+                    f"CORS origin {origin!r} is not of the form scheme://host[:port] "
+                    "(no path, no trailing slash) or *"
+                )
+        return origins
 
 
 @lru_cache

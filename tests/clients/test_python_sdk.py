@@ -298,6 +298,12 @@ def check_health(url: str) -> None:
         assert health.sync(client=client) == sdk(".models").Health(status="ok")
 
 
+def check_ready(url: str) -> None:
+    ready = sdk(".api.health.ready")
+    with sdk().Client(base_url=url, raise_on_unexpected_status=True) as client:
+        assert ready.sync(client=client) == sdk(".models").Ready(status="ready")
+
+
 CHECKS: dict[str, Callable[[str], None]] = {
     name.removeprefix("check_"): check
     for name, check in dict(globals()).items()

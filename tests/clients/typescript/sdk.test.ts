@@ -333,6 +333,10 @@ test("health", async () => {
   assert.deepEqual(ok(await client.GET("/health")), { status: "ok" });
 });
 
+test("ready", async () => {
+  assert.deepEqual(ok(await client.GET("/ready")), { status: "ready" });
+});
+
 after(() => {
   // Every operation of the spec went through the SDK (the spec, not this file, is the list).
   const spec = JSON.parse(readFileSync(specPath, "utf8")) as {

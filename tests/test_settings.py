@@ -1,0 +1,129 @@
+"""Settings: read from ROTATION_* environment variables, validated, documented in the README."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+from pydantic import ValidationError
+
+from service.app import create_app
+from service.settings import Settings, get_settings
+
+README = Path(__file__).resolve().parent.parent / "README.md"
+
+
+@pytest.fixture(autouse=True)
+def _clean_environment(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """No ROTATION_* variable of the shell leaks in; the settings cache starts and ends empty."""
+    for name in Settings.model_fields:
+        monkeypatch.delenv(f"ROTATION_{name.upper()}", raising=False)
+    get_settings.cache_clear()
+    yield
+    get_settings.cache_clear()
+
+
+def test_every_setting_comes_from_its_environment_variable(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    environment = {
+        "ROTATION_HOST": "0.0.0.0",
+        "ROTATION_PORT": "9000",
+        "ROTATION_WORKERS": "4",
+        "ROTATION_MAX_BATCH": "10",
+        "ROTATION_MAX_BODY_BYTES": "2048",
+        "ROTATION_LOG_LEVEL": "debug",
+        "ROTATION_ACCESS_LOG": "false",
+        "ROTATION_CORS_ORIGINS": "https://app.example, http://localhost:3000",
+        "ROTATION_GRACEFUL_TIMEOUT": "25",
+        "ROTATION_KEEP_ALIVE_TIMEOUT": "75",
+        "ROTATION_FORWARDED_ALLOW_IPS": "10.0.0.1,10.0.0.2",
+    }
+    assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
+    for name, value in environment.items():
+        monkeypatch.setenv(name, value)
+    assert Settings().model_dump() == {
+        "host": "0.0.0.0",
+        "port": 9000,
+        "workers": 4,
+        "max_batch": 10,
+        "max_body_bytes": 2048,
+        "log_level": "debug",
+        "access_log": False,
+        "cors_origins": ["https://app.example", "http://localhost:3000"],
+        "graceful_timeout": 25,
+        "keep_alive_timeout": 75,
+        "forwarded_allow_ips": "10.0.0.1,10.0.0.2",
+    }
+
+
+@pytest.mark.parametrize(
+    ("variable", "value", "complaint"),
+    [
+        ("ROTATION_PORT", "70000", "less than or equal to 65535"),
+        ("ROTATION_WORKERS", "0", "greater than or equal to 1"),
+        ("ROTATION_MAX_BATCH", "many", "valid integer"),
+        ("ROTATION_LOG_LEVEL", "loud", "'critical', 'error', 'warning', 'info' or 'debug'"),
+        ("ROTATION_ACCESS_LOG", "maybe", "valid boolean"),
+        ("ROTATION_CORS_ORIGINS", "https://app.example/", "no path, no trailing slash"),
+        ("ROTATION_CORS_ORIGINS", "app.example", "scheme://host[:port]"),
+        ("ROTATION_GRACEFUL_TIMEOUT", "-1", "greater than or equal to 0"),
+    ],
+)
+def test_a_bad_value_is_refused_with_its_name(
+    monkeypatch: pytest.MonkeyPatch, variable: str, value: str, complaint: str
+) -> None:
+    monkeypatch.setenv(variable, value)
+    with pytest.raises(ValidationError) as raised:
+        Settings()
+    message = str(raised.value)
+    assert variable.removeprefix("ROTATION_").lower() in message and complaint in message
+
+
+def test_cors_is_off_by_default_and_star_means_any() -> None:
+    assert Settings().cors_origins == []
+    assert Settings(cors_origins="*").cors_origins == ["*"]  # type: ignore[arg-type]
+
+
+def test_the_app_takes_its_limits_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ROTATION_MAX_BATCH", "2")
+    monkeypatch.setenv("ROTATION_MAX_BODY_BYTES", "300")
+    client = TestClient(create_app())  # no settings given: get_settings() reads the environment
+    convert = "/v1/rotations/convert"
+    two = {"rotation": {"type": "quaternion", "wxyz": [[1, 0, 0, 0]] * 2}}
+    three = {"rotation": {"type": "quaternion", "wxyz": [[1, 0, 0, 0]] * 3}}
+    assert client.post(convert, json=two).status_code == 200
+    assert client.post(convert, json=three).status_code == 413
+    padded = '{"rotation": {"type": "quaternion", "wxyz": [1, 0, 0, 0]}}' + " " * 300
+    response = client.post(convert, content=padded, headers={"content-type": "application/json"})
+    assert response.status_code == 413
+
+
+def _readme_settings_table() -> dict[str, str]:
+    """variable -> documented default, from the README's Settings table."""
+    text = README.read_text(encoding="utf-8")
+    section = text.split("\n## Settings\n", 1)[1].split("\n## ", 1)[0]
+    rows: dict[str, str] = {}
+    for line in section.splitlines():
+        cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
+        if len(cells) == 3 and cells[0].startswith("`ROTATION_"):
+            default = re.match(r"`([^`]*)`", cells[1])
+            rows[cells[0].strip("`")] = default.group(1) if default else ""
+    return rows
+
+
+def test_the_readme_documents_every_setting_with_its_default() -> None:
+    documented = _readme_settings_table()
+    defaults = Settings()
+    expected = {}
+    for name in Settings.model_fields:
+        value = getattr(defaults, name)
+        if isinstance(value, bool):
+            value = str(value).lower()
+        elif isinstance(value, list):
+            value = ",".join(value)
+        expected[f"ROTATION_{name.upper()}"] = str(value)
+    assert documented == expected
