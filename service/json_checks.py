@@ -31,40 +31,65 @@ class MalformedJSONError(Exception):
 _DEPTH_STEP = np.zeros(256, dtype=np.int8)
 _DEPTH_STEP[[ord("["), ord("{")]] = 1
 _DEPTH_STEP[[ord("]"), ord("}")]] = -1
-_DEPTH_CHUNK = 1 << 20
+#: Bytes that cannot be part of a NaN, an Infinity or a bracket: deleted before those checks.
+_PLAIN = _NUMBER_CHARACTERS + b",: \t\n\r"
+#: The bracket depth is summed in pieces of this size (bounded memory).
+_SCAN_CHUNK = 1 << 20
 
 
-def _bracket_depth(body: bytes) -> int:
-    """The deepest nesting of brackets, counting those inside strings too (an upper bound).
-
-    Chunked so that the running sum needs 4 MiB, not 4 bytes per body byte.
-    """
-    steps = _DEPTH_STEP[np.frombuffer(body, dtype=np.uint8)]
+def _bracket_depth(text: bytes | bytearray) -> int:
+    """The deepest nesting of brackets, counting those inside strings too (an upper bound)."""
+    openings = text.count(b"[") + text.count(b"{")
+    if openings <= MAX_DEPTH:
+        return openings  # deeper than the number of openings is impossible
+    steps = _DEPTH_STEP[np.frombuffer(text, dtype=np.uint8)]
     deepest = level = 0
-    for start in range(0, len(steps), _DEPTH_CHUNK):
-        running = np.cumsum(steps[start : start + _DEPTH_CHUNK], dtype=np.int64) + level
+    for start in range(0, len(steps), _SCAN_CHUNK):
+        running = np.cumsum(steps[start : start + _SCAN_CHUNK], dtype=np.int64) + level
         deepest = max(deepest, int(running.max()))
         level = int(running[-1])
     return deepest
 
 
-def may_break_rules(body: bytes) -> bool:
+def has_long_number(body: bytes | bytearray) -> bool:
+    """Whether the body has a run of more than MAX_NUMBER_LENGTH number characters.
+
+    Window by window: the last byte of a window of MAX_NUMBER_LENGTH + 1 that
+    cannot be in a number (a comma, in numeric arrays, found by ``rfind``)
+    ends any run there, so the next window starts after it; a window without
+    one is a run too long. About one C call per thousand bytes.
+    """
+    size = len(body)
+    position = 0
+    while size - position > MAX_NUMBER_LENGTH:
+        end = position + MAX_NUMBER_LENGTH + 1
+        cut = body.rfind(b",", position, end)
+        if cut < 0:
+            cut = body[position:end].translate(_NUMBER_TABLE).rfind(b" ")
+            if cut < 0:
+                return True
+            cut += position
+        position = cut + 1
+    return False
+
+
+def may_break_rules(body: bytes | bytearray) -> bool:
     """False when the body surely keeps the rules a fast parser does not check.
 
     Pydantic's parser takes NaN and Infinity, any nesting that fits its own
     limit and numbers of any length; validation rejects all of them where the
     schema has them, but not inside a duplicate key that a later one shadows.
-    This screens the raw bytes in a few C passes (a substring search for NaN
-    and Infinity, a run of more than MAX_NUMBER_LENGTH number characters, a
-    bracket depth above MAX_DEPTH); a hit, possibly inside a string, is then
-    confirmed or cleared by :func:`strict_load`.
+    This screens the raw bytes in a few C passes, each linear and in bounded
+    memory: the body without its number, separator and blank bytes (small for
+    the numeric bodies that are large) is searched for NaN and Infinity and
+    its brackets counted; the body itself, window by window, for a run of more
+    than MAX_NUMBER_LENGTH number characters. A hit, possibly inside a string,
+    is then confirmed or cleared by :func:`strict_load`.
     """
-    if b"NaN" in body or b"Infinity" in body:
+    rest = body.translate(None, _PLAIN)  # letters, quotes and brackets, in their order
+    if b"NaN" in rest or b"Infinity" in rest:
         return True
-    if len(body) > MAX_NUMBER_LENGTH and _LONG_RUN in body.translate(_NUMBER_TABLE):
-        return True
-    openings = body.count(b"[") + body.count(b"{")
-    return openings > MAX_DEPTH and _bracket_depth(body) > MAX_DEPTH
+    return has_long_number(body) or _bracket_depth(rest) > MAX_DEPTH
 
 
 def _reject_constant(name: str) -> Any:
@@ -114,7 +139,7 @@ def _depth(document: Any) -> int:
     return deepest
 
 
-def strict_load(body: bytes) -> Any:
+def strict_load(body: bytes | bytearray) -> Any:
     """The parsed document, or :class:`MalformedJSONError` saying which rule it breaks."""
     try:
         # Strict UTF-8: json.loads(bytes) would also take UTF-16, UTF-32 and a BOM.
