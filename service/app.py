@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import FastAPI, Request
 from starlette.middleware.cors import CORSMiddleware
 
+from . import _blas  # noqa: F401  (first: before numpy is imported)
 from .api_docs import build_openapi
 from .docs import install_docs
 from .errors import PROBLEM_MEDIA_TYPE, ProblemError, install_error_handlers
