@@ -44,9 +44,11 @@ _STANDARD_ATTRIBUTES = frozenset(logging.LogRecord("", 0, "", 0, "", (), None)._
 class JsonFormatter(logging.Formatter):
     """``{"time", "level", "logger", "pid", "message", ...extra fields}`` on one line."""
 
+    _second: tuple[int, str] = (-1, "")
+
     def format(self, record: logging.LogRecord) -> str:
         entry: dict[str, Any] = {
-            "time": datetime.fromtimestamp(record.created, UTC).isoformat(timespec="milliseconds"),
+            "time": self._timestamp(record.created),
             "level": record.levelname.lower(),
             "logger": record.name,
             "pid": record.process,
@@ -58,6 +60,15 @@ class JsonFormatter(logging.Formatter):
         if record.exc_info:
             entry["exception"] = self.formatException(record.exc_info)
         return orjson.dumps(entry, default=str).decode()
+
+    def _timestamp(self, created: float) -> str:
+        """ISO 8601 in UTC to the millisecond; the date and time of day made once a second."""
+        second = int(created)
+        cached, prefix = self._second  # one tuple: threads never see half an update
+        if second != cached:
+            prefix = datetime.fromtimestamp(second, UTC).strftime("%Y-%m-%dT%H:%M:%S")
+            self._second = (second, prefix)
+        return f"{prefix}.{int((created - second) * 1000):03d}+00:00"
 
 
 class BackgroundStreamHandler(logging.Handler):
@@ -219,10 +230,11 @@ class AccessLogMiddleware:
     ) -> None:
         duration_ms = round((time.perf_counter() - start) * 1000, 3)
         client = scope.get("client")
-        user_agent = next(
-            (value.decode("latin-1") for name, value in scope["headers"] if name == b"user-agent"),
-            None,
-        )
+        user_agent = None
+        for name, value in scope["headers"]:
+            if name == b"user-agent":
+                user_agent = value.decode("latin-1")
+                break
         method, path = scope["method"], scope["path"]
         fields = {
             "method": method,

@@ -18,6 +18,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -321,3 +322,13 @@ def test_python_m_service_logs_json_runs_the_workers_and_drains_on_sigterm() -> 
     sigterm = messages.index("Received SIGTERM, exiting.")
     assert lines.index(ours[-1]) > sigterm, "the in-flight request was answered after SIGTERM"
     assert sum(m.startswith("Finished server process") for m in messages) == 2
+
+
+def test_json_timestamps_are_utc_to_the_millisecond() -> None:
+    formatter = JsonFormatter()
+    for created in (0.0, 1_765_580_000.9994, 1_765_580_001.0, 1_765_580_001.5, time.time()):
+        record = _record("x", "m")
+        record.created = created
+        written = datetime.fromisoformat(json.loads(formatter.format(record))["time"])
+        assert written.utcoffset() == timedelta(0)
+        assert abs(written.timestamp() - created) < 0.001
