@@ -392,3 +392,37 @@ def test_large_bodies_through_a_live_server() -> None:
         response = client.post(APPLY, json={"rotation": rotation, "vectors": [1, 2, 3]})
         assert response.status_code == 422
         assert response.json()["errors"][0]["pointer"] == "/rotation/xyzw/123"
+
+
+def test_the_readme_examples_run_as_written(tmp_path: Path) -> None:
+    """The README's binary section: its shell example and its Python one, against a live server."""
+    import re
+    import subprocess
+    import sys
+
+    from tests.live_server import running_server
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## Large batches in binary", 1)[1].split("\n## ", 1)[0]
+    shell = re.search(r"```sh\n(.*?)```", section, re.DOTALL)
+    python = re.search(r"```python\n(.*?)```", section, re.DOTALL)
+    assert shell is not None and python is not None
+    with running_server() as base:
+        script = shell.group(1).replace("http://127.0.0.1:8000", base)
+        script = script.replace(".venv/bin/python", sys.executable)
+        done = subprocess.run(
+            ["bash", "-euo", "pipefail", "-c", script],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.strip() == "(1000000, 3)"
+        code = python.group(1).replace("http://127.0.0.1:8000", base)
+        namespace: dict[str, Any] = {}
+        exec(compile(code, "README.md", "exec"), namespace)
+        rotated, vectors = namespace["rotated"], namespace["vectors"]
+        assert rotated.shape == vectors.shape
+        # wxyz (0.5, 0.5, 0.5, 0.5): a third of a turn about (1, 1, 1), x -> y -> z -> x.
+        assert np.allclose(rotated, vectors[:, [2, 0, 1]], atol=1e-12)
