@@ -14,8 +14,8 @@ A single rotation (convert, inverse, power, and apply to one vector) takes
 :mod:`service.core.single` instead, the same arithmetic in Python floats: on
 3- and 4-element arrays numpy's per-call overhead, not the math, is the cost.
 Its results are bit for bit the array path's; wherever it declines (an
-input to reject, an extreme scale, a matrix, which needs an SVD), the array
-path runs, so errors and edge cases are the array path's own.
+input to reject, an extreme scale), the array path runs, so errors and edge
+cases are the array path's own.
 """
 
 from __future__ import annotations
@@ -348,10 +348,15 @@ def rotation_result(q: FloatArray, output: rs.OutputSpec, passive: bool) -> dict
     return {"rotation": result}
 
 
-def _single_quaternion(rotation: RotationModel) -> single.Quaternion | None:
+def _single_quaternion(rotation: RotationModel, passive: bool) -> single.Quaternion | None:
     """The unit quaternion of an unbatched rotation by the scalar path, or None to take the
-    array path (a batch, a matrix, or an input the scalar path declines)."""
-    if isinstance(rotation, rs.AxisAngleRotation):
+    array path (a batch, or an input the scalar path declines)."""
+    if isinstance(rotation, rs.MatrixRotation):
+        if isinstance(rotation.matrix, tuple):
+            return single.quaternion_from_matrix(
+                rotation.matrix, orthonormalize=rotation.orthonormalize, passive=passive
+            )
+    elif isinstance(rotation, rs.AxisAngleRotation):
         if isinstance(rotation.axis, tuple) and isinstance(rotation.angle, float):
             return single.quaternion_from_axis_angle(
                 rotation.axis, rotation.angle, degrees=rotation.degrees
@@ -443,7 +448,7 @@ def _validate_output(output: rs.OutputSpec) -> None:
 def convert(request: rs.ConvertRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
-    one = _single_quaternion(request.rotation)
+    one = _single_quaternion(request.rotation, passive)
     if one is not None:
         return _single_rotation_result(one, request.output, passive)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, Batches(max_batch))
@@ -462,7 +467,7 @@ def compose(request: rs.ComposeRequest, max_batch: int) -> dict[str, Any]:
 def inverse(request: rs.InverseRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
-    one = _single_quaternion(request.rotation)
+    one = _single_quaternion(request.rotation, passive)
     if one is not None:
         return _single_rotation_result(single.inverse(one), request.output, passive)
     q = rotation_quaternion(request.rotation, ("rotation",), passive, Batches(max_batch))
@@ -472,7 +477,7 @@ def inverse(request: rs.InverseRequest, max_batch: int) -> dict[str, Any]:
 def power(request: rs.PowerRequest, max_batch: int) -> dict[str, Any]:
     _validate_output(request.output)
     passive = request.convention == "passive"
-    one = _single_quaternion(request.rotation)
+    one = _single_quaternion(request.rotation, passive)
     raised = None if one is None else single.power(one, request.exponent)
     if raised is not None:
         return _single_rotation_result(raised, request.output, passive)
@@ -485,7 +490,7 @@ def power(request: rs.PowerRequest, max_batch: int) -> dict[str, Any]:
 def apply(request: rs.ApplyRequest, max_batch: int) -> dict[str, Any]:
     passive = request.convention == "passive"
     if isinstance(request.vectors, tuple):
-        one = _single_quaternion(request.rotation)
+        one = _single_quaternion(request.rotation, passive)
         rotated_one = None if one is None else single.apply(one, request.vectors, passive=passive)
         if rotated_one is not None and all(map(math.isfinite, rotated_one)):
             return {"vectors": [value + 0.0 for value in rotated_one]}

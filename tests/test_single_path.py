@@ -30,6 +30,7 @@ from tests.strategies import (
     all_angles,
     euler_angles,
     general_quaternions,
+    noisy_rotation_matrices,
     unit_axes,
     unit_quaternions,
     vectors,
@@ -133,6 +134,25 @@ def test_short_and_bad_euler_input(sequence: str, angles: list[float], intrinsic
     )
 
 
+any_matrix = st.tuples(any_triple, any_triple, any_triple)
+scaled_rotations = st.tuples(
+    noisy_rotation_matrices(), st.sampled_from([1.0, 3.0, 1e-3, 1e5, -1.0])
+).map(lambda case: tuple(tuple(float(v) * case[1] for v in row) for row in case[0][1]))
+
+
+@given(st.one_of(scaled_rotations, any_matrix), st.booleans(), st.booleans())
+def test_matrix_input(
+    m: tuple[tuple[float, ...], ...], orthonormalize: bool, passive: bool
+) -> None:
+    check_input(
+        single.quaternion_from_matrix(m, orthonormalize=orthonormalize, passive=passive),
+        array_or_error(
+            core.quaternion_from_matrix, m, orthonormalize=orthonormalize, passive=passive
+        ),
+        [v for row in m for v in row],
+    )
+
+
 # --- out of quaternions ---------------------------------------------------------------
 
 rotations = st.one_of(
@@ -196,6 +216,8 @@ def test_apply(q: single.Quaternion | None, vector: tuple[float, ...], passive: 
 # --- through the adapters -------------------------------------------------------------
 
 ROTATIONS = [
+    {"type": "matrix", "matrix": [[0, -1, 0], [1, 0, 0], [0, 0, 1]]},
+    {"type": "matrix", "matrix": [[2, 0.1, 0], [0, 1, 0], [0, 0.3, 1]], "orthonormalize": True},
     {"type": "axis_angle", "axis": [0, 0, 1], "angle": 0.5},
     {"type": "axis_angle", "axis": [1, -2, 3], "angle": 180, "degrees": True},
     {"type": "quaternion", "wxyz": [0, 1, 0, 0]},
@@ -257,7 +279,8 @@ def test_served_answers_are_the_array_paths(
 ) -> None:
     body = {"rotation": rotation, "output": output, "convention": convention}
     parsed = rs.ConvertRequest.model_validate_json(orjson.dumps(body))
-    assert adapters._single_quaternion(parsed.rotation) is not None  # the scalar path serves it
+    served_by_scalar = adapters._single_quaternion(parsed.rotation, convention == "passive")
+    assert served_by_scalar is not None
     for operation, model, function in (
         ("convert", rs.ConvertRequest, adapters.convert),
         ("inverse", rs.InverseRequest, adapters.inverse),

@@ -16,6 +16,7 @@ would reject (it then raises the located error), and inputs at extreme
 scales (beyond ``SAFE_MAGNITUDE`` or below ``1 / SAFE_MAGNITUDE``), where the
 array path's scaling by powers of two and its overflow handling matter. The
 caller then takes the array path, so declining costs speed, never results.
+(NaN compares false, so a NaN anywhere makes a guard decline.)
 """
 
 from __future__ import annotations
@@ -28,7 +29,13 @@ import numpy as np
 from .errors import InvalidValueError
 from .euler import GIMBAL_LOCK_WINDOW, THIRD_ANGLE_ZERO_WINDOW, parse_sequence
 from .operations import _SAFE_HIGH, _SAFE_LOW
-from .rotation import _LONG_ROTATION_VECTOR, _VELTKAMP, MIN_NORM, RADIANS_PER_DEGREE
+from .rotation import (
+    _LONG_ROTATION_VECTOR,
+    _VELTKAMP,
+    MIN_NORM,
+    ORTHOGONALITY_TOLERANCE,
+    RADIANS_PER_DEGREE,
+)
 
 Quaternion = tuple[float, float, float, float]
 Vector = tuple[float, float, float]
@@ -193,6 +200,62 @@ def quaternion_from_euler(
     for turn in turns[1:]:
         q = multiply(q, turn)
     return q
+
+
+def quaternion_from_matrix(
+    m: Sequence[Sequence[float]], *, orthonormalize: bool = False, passive: bool = False
+) -> Quaternion | None:
+    """rotation.quaternion_from_matrix of one 3×3 matrix (rows).
+
+    The Gram matrix, the SVD and U Vᵀ are numpy's (LAPACK and BLAS, on arrays
+    laid out as the array path lays them out); the rest is Python floats.
+    """
+    if len(m) != 3 or any(len(row) != 3 for row in m):
+        return None
+    values = [value for row in m for value in row]
+    if not _in_range(values):
+        return None
+    # rotation.nearest_rotation
+    scale = max(abs(value) for value in values)
+    divisor = scale if scale > 0 else 1.0
+    u00, u01, u02, u10, u11, u12, u20, u21, u22 = (value / divisor for value in values)
+    det = (
+        u00 * (u11 * u22 - u12 * u21)
+        - u01 * (u10 * u22 - u12 * u20)
+        + u02 * (u10 * u21 - u11 * u20)
+    )
+    if not det > 0:
+        return None
+    if not orthonormalize:
+        matrix = np.array(m, dtype=np.float64)
+        gram = np.swapaxes(matrix, -1, -2) @ matrix
+        if float(np.max(np.abs(gram - np.eye(3)))) > ORTHOGONALITY_TOLERANCE:
+            return None
+    unit = np.array(((u00, u01, u02), (u10, u11, u12), (u20, u21, u22)))
+    u, _, vt = np.linalg.svd(unit)
+    r = u @ vt
+    rows: list[list[float]] = (r.T if passive else r).tolist()
+    return _quaternion_from_rotation_matrix(rows)
+
+
+def _quaternion_from_rotation_matrix(r: list[list[float]]) -> Quaternion:
+    """rotation.quaternion_from_rotation_matrix: Shepperd's method in Markley's form."""
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = r
+    trace = r11 + r22 + r33
+    candidates = (
+        (1 + trace, r32 - r23, r13 - r31, r21 - r12),
+        (r32 - r23, 1 + 2 * r11 - trace, r12 + r21, r13 + r31),
+        (r13 - r31, r12 + r21, 1 + 2 * r22 - trace, r23 + r32),
+        (r21 - r12, r13 + r31, r23 + r32, 1 + 2 * r33 - trace),
+    )
+    keys = (trace, r11, r22, r33)
+    best = 0
+    for index in (1, 2, 3):  # np.argmax: the first of equal maxima
+        if keys[index] > keys[best]:
+            best = index
+    chosen = candidates[best]
+    size = _norm(chosen)
+    return (chosen[0] / size, chosen[1] / size, chosen[2] / size, chosen[3] / size)
 
 
 # --- out of unit quaternions ----------------------------------------------------------
