@@ -4,7 +4,8 @@
 #   sudo deploy/container-check.sh [--keep] [--cache DIR]
 #
 # 1. makes a local base image: debootstrap of Debian bookworm (minbase, with
-#    python3, python3-venv, python3-pip, ca-certificates), tarred, podman import;
+#    python3, python3-venv, python3-pip, ca-certificates), tarred, podman import
+#    (DEBIAN_SUITE=trixie for Debian 13 and its Python 3.13 instead);
 # 2. downloads the dependency wheels with that base's own pip, so that the
 #    build itself needs no package index (PIP_NO_INDEX=1, the wheels mounted);
 # 3. builds the Dockerfile with buildah (chroot isolation, --pull=never), then
@@ -36,7 +37,8 @@ while (($#)); do
     shift
 done
 
-BASE=localhost/rotation-base:bookworm
+SUITE=${DEBIAN_SUITE:-bookworm}
+BASE=localhost/rotation-base:$SUITE
 IMAGE=localhost/rotation-service:check
 NAME=rotation-check-$$
 STORAGE_DRIVER=${STORAGE_DRIVER:-overlay}  # or vfs, where overlay mounts are not allowed (slow)
@@ -101,15 +103,15 @@ free_port() {
 }
 
 # --- 1. a local base image ----------------------------------------------------------
-step "base image $BASE: debootstrap bookworm (minbase), tar, podman import"
-BASE_TAR=${CACHE:-$WORK}/rootfs-bookworm.tar
+step "base image $BASE: debootstrap $SUITE (minbase), tar, podman import"
+BASE_TAR=${CACHE:-$WORK}/rootfs-$SUITE.tar
 if [[ -s $BASE_TAR ]]; then
     ok "reusing $BASE_TAR"
 else
     # The Debian mirror this machine's apt uses, if it names one; else debootstrap's default.
     MIRROR=${DEBIAN_MIRROR:-$(grep -h -m1 -oP '^URIs:\s*\K\S+' /etc/apt/sources.list.d/*.sources 2>/dev/null | head -n1 || true)}
     debootstrap --variant=minbase --include=python3,python3-venv,python3-pip,ca-certificates \
-        bookworm "$WORK/rootfs" ${MIRROR:+"$MIRROR"} >"$WORK/debootstrap.log" 2>&1 \
+        "$SUITE" "$WORK/rootfs" ${MIRROR:+"$MIRROR"} >"$WORK/debootstrap.log" 2>&1 \
         || { tail -n 20 "$WORK/debootstrap.log"; fail "debootstrap"; }
     rm -rf "$WORK/rootfs/var/cache/apt/archives/"*.deb "$WORK/rootfs/var/lib/apt/lists/"*
     tar --numeric-owner -C "$WORK/rootfs" -cf "$BASE_TAR" .
@@ -120,7 +122,7 @@ ok "$("${PODMAN[@]}" run --rm --network host "${LIMITS[@]}" "$BASE" python3 --ve
 
 # --- 2. the dependency wheels, for an offline build ---------------------------------
 step "dependency wheels, downloaded by the base's own pip (the build then uses no index)"
-WHEELS=${CACHE:-$WORK}/wheels
+WHEELS=${CACHE:-$WORK}/wheels-$SUITE
 mkdir -p "$WHEELS"
 python3 -c "import tomllib; print('\n'.join(tomllib.load(open('$REPO/pyproject.toml', 'rb'))['project']['dependencies']))" \
     >"$WHEELS/requirements.txt"

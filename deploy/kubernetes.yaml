@@ -59,8 +59,8 @@ spec:
               value: "75"
             - name: ROTATION_LOG_LEVEL
               value: info
-          # One worker is one core at most (the GIL); a request at the limits
-          # (1,000,000 items) peaks near 500 MB.
+          # One worker is one core at most (the GIL). The largest requests (a
+          # batch of 1,000,000 converted to every representation) peak near 650 MB.
           resources:
             requests:
               cpu: 500m

@@ -185,9 +185,11 @@ def test_hadolint_finds_nothing_in_the_dockerfile() -> None:
     assert result.returncode == 0 and not result.stdout.strip(), result.stdout + result.stderr
 
 
-def test_shellcheck_finds_nothing_in_the_container_check() -> None:
+def test_shellcheck_finds_nothing_in_the_deploy_scripts() -> None:
+    scripts = sorted((ROOT / "deploy").glob("*.sh"))
+    assert CONTAINER_CHECK in scripts
     result = subprocess.run(
-        [_tool("shellcheck"), str(CONTAINER_CHECK)], capture_output=True, text=True, timeout=60
+        [_tool("shellcheck"), *map(str, scripts)], capture_output=True, text=True, timeout=60
     )
     assert result.returncode == 0, result.stdout + result.stderr
 
