@@ -62,6 +62,7 @@ sys.path.insert(0, str(ROOT))
 from service import core  # noqa: E402  (the repository's own core, for the plain baseline)
 
 HOST = "127.0.0.1"
+SECTIONS = ("small", "json", "npy", "workers")
 ROTATION = {"type": "axis_angle", "axis": [1, 2, 3], "angle": 0.7}
 SMALL_CALLS = {
     "health": ("GET", "/health", None),
@@ -109,6 +110,20 @@ def request(
         connection.close()
 
 
+def listening_sockets(port: int) -> int | None:
+    """How many sockets listen on this loopback TCP port (one per worker with
+    SO_REUSEPORT, one in all with uvicorn's shared socket); None without /proc."""
+    try:
+        rows = Path("/proc/net/tcp").read_text().splitlines()[1:]
+    except OSError:
+        return None
+    count = 0
+    for row in rows:
+        local, state = row.split()[1:4:2]  # e.g. "0100007F:1F40", "0A" (listen)
+        count += state == "0A" and int(local.rsplit(":", 1)[1], 16) == port
+    return count
+
+
 @dataclass
 class Server:
     """``python -m service`` on a free loopback port, with ROTATION_WORKERS=workers."""
@@ -141,7 +156,10 @@ class Server:
                     f"the server exited with {self.process.returncode}: {self.logs()}"
                 )
             with contextlib.suppress(OSError):
-                if request(self.port, "GET", "/health", timeout=2)[0] == 200:
+                # /health answers once the first worker listens; every worker must.
+                if request(self.port, "GET", "/health", timeout=2)[0] == 200 and (
+                    listening_sockets(self.port) in (None, self.workers)
+                ):
                     return self
             time.sleep(0.2)
         raise BenchmarkError(f"the server did not answer /health within 60 s: {self.logs()}")
@@ -447,9 +465,12 @@ def workers(run: Run, drive: Callable[..., Load], rounds: int, seconds: float) -
     )
 
 
+def _rotation_quaternion() -> np.ndarray:
+    return np.asarray(core.quaternion_from_axis_angle(ROTATION["axis"], ROTATION["angle"]))
+
+
 def _rotation_matrix() -> np.ndarray:
-    q = core.quaternion_from_axis_angle(ROTATION["axis"], ROTATION["angle"])
-    return np.asarray(core.matrix_from_quaternion(q))
+    return np.asarray(core.matrix_from_quaternion(_rotation_quaternion()))
 
 
 def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
@@ -621,6 +642,12 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="shorter runs (noisier)")
     parser.add_argument("--vectors", type=int, default=1_000_000, help="big batch size")
     parser.add_argument("--json", type=Path, help="also write the results here")
+    parser.add_argument(
+        "--only",
+        choices=SECTIONS,
+        action="append",
+        help="measure only this target group (repeatable; default: all)",
+    )
     parser.add_argument("--load", nargs=4, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.load:
@@ -648,15 +675,22 @@ def main() -> int:
     loads = [load_average()]
     print(f"{os.cpu_count()} CPUs; load generator: {generator}; load average {loads[0]}")
     vectors = np.random.default_rng(7).normal(size=(args.vectors, 3))
+    only = set(args.only or SECTIONS)
     try:
-        with section("small calls: GET /health, convert, apply, alternating"):
-            small_calls(run, drive, rounds, seconds)
-        with section(f"apply of {args.vectors} vectors as JSON, and the same work in-process"):
-            expected = big_json(run, vectors, repeats)
-        with section(f"apply of {args.vectors} vectors as .npy"):
-            big_binary(run, vectors, 3 * repeats, expected)
-        with section("convert with 1 and with 2 workers, alternating"):
-            workers(run, drive, rounds, seconds)
+        if "small" in only:
+            with section("small calls: GET /health, convert, apply, alternating"):
+                small_calls(run, drive, rounds, seconds)
+        if "json" in only:
+            with section(f"apply of {args.vectors} vectors as JSON, and the same work in-process"):
+                expected = big_json(run, vectors, repeats)
+        else:  # what the JSON answer would be: the core's own rotation
+            expected = np.asarray(core.apply(_rotation_quaternion(), vectors))
+        if "npy" in only:
+            with section(f"apply of {args.vectors} vectors as .npy"):
+                big_binary(run, vectors, 3 * repeats, expected)
+        if "workers" in only:
+            with section("convert with 1 and with 2 workers, alternating"):
+                workers(run, drive, rounds, seconds)
     except BenchmarkError as error:
         run.errors.append(str(error))
     loads.append(load_average())

@@ -5,30 +5,75 @@ plain-text access log is off, the app's own JSON access log replaces it.
 On SIGTERM or SIGINT uvicorn stops accepting connections, lets the requests
 in flight finish (up to ``ROTATION_GRACEFUL_TIMEOUT`` seconds) and exits; with
 several workers, the supervisor passes the signal on to each of them.
+
+With several workers on Linux, each worker listens on a socket of its own
+(``SO_REUSEPORT``) so that connections are spread evenly among them; see
+:mod:`service.listeners` for why uvicorn's shared socket is not used there.
 """
 
 from __future__ import annotations
 
-import uvicorn
+import logging
+import socket
+import sys
+from typing import Any, cast
 
+import uvicorn
+from uvicorn.config import STARTUP_FAILURE
+from uvicorn.supervisors import Multiprocess
+
+from .listeners import ReusePortListener, balances_connections, bind_reuse_port
 from .logging_json import uvicorn_log_config
-from .settings import get_settings
+from .settings import Settings, get_settings
+
+APP = "service.app:app"
+
+
+def uvicorn_options(settings: Settings) -> dict[str, Any]:
+    return {
+        "host": settings.host,
+        "port": settings.port,
+        "workers": settings.workers,
+        "log_level": settings.log_level,
+        "log_config": uvicorn_log_config(settings.log_level),
+        "access_log": False,
+        "timeout_graceful_shutdown": settings.graceful_timeout,
+        "timeout_keep_alive": settings.keep_alive_timeout,
+        "forwarded_allow_ips": settings.forwarded_allow_ips,
+    }
+
+
+def serve_balanced(config: uvicorn.Config) -> None:
+    """uvicorn's supervisor, with a SO_REUSEPORT socket bound by each worker."""
+    logger = logging.getLogger("uvicorn.error")
+    try:
+        # Held, never listened on, until the supervisor exits: the address is
+        # checked before any worker starts, port 0 becomes one port for all
+        # workers, and no other program can take the port between restarts.
+        reservation = bind_reuse_port(config.host, config.port)
+    except OSError as error:
+        logger.error("cannot bind %s:%d: %s", config.host, config.port, error)
+        sys.exit(STARTUP_FAILURE)
+    with reservation:
+        port = reservation.getsockname()[1]
+        logger.info(
+            "Uvicorn running on http://%s:%d with %d workers, one SO_REUSEPORT socket each",
+            config.host,
+            port,
+            config.workers,
+        )
+        # Each worker unpickles the listener as a socket it binds itself.
+        listener = cast(socket.socket, ReusePortListener(config.host, port))
+        Multiprocess(config, sockets=[listener]).run()
 
 
 def main() -> None:
     settings = get_settings()
-    uvicorn.run(
-        "service.app:app",
-        host=settings.host,
-        port=settings.port,
-        workers=settings.workers,
-        log_level=settings.log_level,
-        log_config=uvicorn_log_config(settings.log_level),
-        access_log=False,
-        timeout_graceful_shutdown=settings.graceful_timeout,
-        timeout_keep_alive=settings.keep_alive_timeout,
-        forwarded_allow_ips=settings.forwarded_allow_ips,
-    )
+    options = uvicorn_options(settings)
+    if settings.workers > 1 and balances_connections():
+        serve_balanced(uvicorn.Config(APP, **options))
+    else:
+        uvicorn.run(APP, **options)
 
 
 if __name__ == "__main__":

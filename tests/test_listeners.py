@@ -1,0 +1,173 @@
+"""Several workers: one SO_REUSEPORT socket each, so connections opened at once spread out.
+
+With uvicorn's shared socket, all of a client's connections opened in one go
+went to one worker (measured: 64 of 64, run after run); these tests run
+``python -m service`` with two workers and check that both serve such a
+burst, also after one is killed and restarted, and that a taken port still
+fails at startup.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import httpx
+import pytest
+
+from service.listeners import ReusePortListener, balances_connections
+from tests.live_server import free_port
+
+ROOT = Path(__file__).resolve().parent.parent
+STARTUP_FAILURE = 3  # uvicorn's exit code when the server cannot start
+
+pytestmark = pytest.mark.skipif(
+    not balances_connections(), reason="SO_REUSEPORT spreads connections on Linux only"
+)
+
+
+def test_a_listener_unpickles_as_a_socket_bound_with_reuse_port() -> None:
+    port = free_port()
+    first = pickle.loads(pickle.dumps(ReusePortListener("127.0.0.1", port)))
+    second = pickle.loads(pickle.dumps(ReusePortListener("127.0.0.1", port)))
+    with first, second:
+        for sock in (first, second):
+            assert isinstance(sock, socket.socket)
+            assert sock.getsockname() == ("127.0.0.1", port)
+            assert sock.getsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT) == 1
+
+
+def _service(port: int, workers: int) -> subprocess.Popen[str]:
+    env = {
+        **{k: v for k, v in os.environ.items() if not k.startswith("ROTATION_")},
+        "ROTATION_PORT": str(port),
+        "ROTATION_WORKERS": str(workers),
+    }
+    return subprocess.Popen(
+        [sys.executable, "-m", "service"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+def _wait_ready(base: str, process: subprocess.Popen[str], timeout: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert process.poll() is None, process.communicate()[0]
+        try:
+            if httpx.get(f"{base}/ready", timeout=1).status_code == 200:
+                return
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.1)
+    raise AssertionError(f"python -m service was not ready within {timeout} s")
+
+
+def _listening_sockets(port: int) -> int:
+    """How many sockets listen on this TCP port (IPv4), from /proc/net/tcp."""
+    rows = Path("/proc/net/tcp").read_text().splitlines()[1:]
+    local_and_state = (row.split()[1:4:2] for row in rows)  # "0100007F:1F40", "0A"
+    return sum(
+        1
+        for local, state in local_and_state
+        if state == "0A" and int(local.rsplit(":", 1)[1], 16) == port
+    )
+
+
+def _wait_listening(port: int, count: int, timeout: float = 60.0) -> None:
+    """Until every worker listens: /ready answers as soon as the first one does."""
+    deadline = time.monotonic() + timeout
+    while _listening_sockets(port) != count:
+        assert time.monotonic() < deadline, f"{_listening_sockets(port)} listeners, not {count}"
+        time.sleep(0.1)
+
+
+def _burst(port: int, marker: str, connections: int = 32) -> None:
+    """Open every connection first, then send one request on each, as a pool does."""
+    sockets = [
+        socket.create_connection(("127.0.0.1", port), timeout=10) for _ in range(connections)
+    ]
+    try:
+        request = f"GET /health HTTP/1.1\r\nHost: x\r\nUser-Agent: {marker}\r\n\r\n".encode()
+        for sock in sockets:
+            sock.sendall(request)
+        for sock in sockets:
+            assert sock.recv(65536).startswith(b"HTTP/1.1 200")
+    finally:
+        for sock in sockets:
+            sock.close()
+
+
+def _workers(supervisor: int) -> list[int]:
+    """The supervisor's worker processes (not multiprocessing's resource tracker)."""
+    found = subprocess.run(
+        ["pgrep", "-P", str(supervisor), "-f", "spawn_main"], capture_output=True, text=True
+    )
+    return [int(pid) for pid in found.stdout.split()]
+
+
+def _served_by(lines: list[dict[str, object]], marker: str) -> Counter[object]:
+    return Counter(line["pid"] for line in lines if line.get("user_agent") == marker)
+
+
+def test_two_workers_share_a_burst_of_connections_also_after_a_restart() -> None:
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    process = _service(port, workers=2)
+    try:
+        _wait_ready(base, process)
+        _wait_listening(port, 2)
+        _burst(port, "burst-1")
+
+        time.sleep(1)  # the access log lines are written (by a background thread)
+
+        # Kill one worker: uvicorn's supervisor starts another, which binds its own socket.
+        killed = max(_workers(process.pid))
+        os.kill(killed, signal.SIGKILL)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            workers = _workers(process.pid)
+            if len(workers) == 2 and killed not in workers:
+                break
+            time.sleep(0.2)
+        _wait_ready(base, process)
+        _wait_listening(port, 2)
+        _burst(port, "burst-2")
+        time.sleep(1)
+        process.send_signal(signal.SIGTERM)
+        output, _ = process.communicate(timeout=30)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == 0, output
+    lines = [json.loads(line) for line in output.splitlines()]
+    first, second = _served_by(lines, "burst-1"), _served_by(lines, "burst-2")
+    assert sum(first.values()) == sum(second.values()) == 32
+    # Each connection goes to a worker by a hash of its ports: both get some
+    # (all 32 on one worker has probability 2 / 2**32).
+    assert len(first) == 2, first
+    assert len(second) == 2, second
+    assert killed in first and killed not in second, (killed, first, second)
+
+
+def test_a_taken_port_fails_at_startup_with_several_workers() -> None:
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        process = _service(taken.getsockname()[1], workers=2)
+        output, _ = process.communicate(timeout=60)
+    assert process.returncode == STARTUP_FAILURE, output
+    errors = [json.loads(line) for line in output.splitlines()]
+    assert any("cannot bind" in line["message"] for line in errors), output
