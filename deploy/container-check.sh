@@ -225,10 +225,12 @@ python3 -c '
 import json, sys
 body = {"rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 0.5}, "vectors": [[1.0, 2.0, 3.0]] * 1_000_000}
 json.dump(body, open(sys.argv[1], "w"))' "$WORK/big.json"
+# The 17 MB body is sent at 6 MB/s, so SIGTERM comes while it is still arriving:
+# at full speed the service answers it in well under a second, before the stop.
 curl -sS -o "$WORK/big.out" -w '%{http_code} %{size_download}\n' -H 'Content-Type: application/json' \
-    --data-binary @"$WORK/big.json" "$URL/v1/rotations/apply" >"$WORK/big.status" &
+    --limit-rate 6M --data-binary @"$WORK/big.json" "$URL/v1/rotations/apply" >"$WORK/big.status" &
 CURL_PID=$!
-sleep 0.5
+sleep 1
 STOP_START=$SECONDS
 "${PODMAN[@]}" stop --time 30 "$NAME" >/dev/null
 wait "$CURL_PID" || fail "curl of the in-flight request failed: $(cat "$WORK/big.status")"
