@@ -640,6 +640,12 @@ def section(name: str) -> Iterator[None]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="shorter runs (noisier)")
+    parser.add_argument(
+        "--smoke",
+        action="store_true",
+        help="one short round of everything, on 1000 vectors: checks that the benchmark "
+        "works (the test suite runs it), its figures mean nothing",
+    )
     parser.add_argument("--vectors", type=int, default=1_000_000, help="big batch size")
     parser.add_argument("--json", type=Path, help="also write the results here")
     parser.add_argument(
@@ -656,6 +662,8 @@ def main() -> int:
         return 0
 
     rounds, seconds, repeats = (3, 2.0, 2) if args.quick else (5, 4.0, 3)
+    if args.smoke:
+        rounds, seconds, repeats, args.vectors = 1, 1.0, 1, 1000
     wrk = ensure_wrk()
     if wrk:
         generator = subprocess.run([wrk, "-v"], capture_output=True, text=True).stdout.split("\n")[

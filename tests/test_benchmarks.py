@@ -1,0 +1,90 @@
+"""The benchmark scripts work: run.py end to end in its smoke mode, and the
+profile summary's arithmetic. Their figures are never asserted here (timing
+belongs to the benchmark, not to a unit test)."""
+
+from __future__ import annotations
+
+import json
+import math
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))
+
+import profile_small  # noqa: E402
+import run as benchmark  # noqa: E402
+
+
+def test_the_benchmark_measures_every_target_and_exits_zero(tmp_path: Path) -> None:
+    results = tmp_path / "results.json"
+    done = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "run.py"), "--smoke", "--json", str(results)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    report = json.loads(results.read_text())
+    assert report["errors"] == []
+    targets = [row["target"] for row in report["rows"]]
+    assert targets == [
+        "small convert vs GET /health",
+        "small apply vs GET /health",
+        "apply 1e3 JSON vs in-process plain",
+        "apply 1e3 JSON peak memory / body",
+        "apply 1e3 .npy throughput",
+        "apply 1e3 .npy peak memory / body",
+        "convert, 2 workers vs 1",
+    ]
+    assert all(math.isfinite(row["ratio"]) and row["ratio"] >= 0 for row in report["rows"])
+    assert "targets met in this run" in done.stdout
+
+
+def test_listening_sockets_counts_the_listeners_of_a_port() -> None:
+    with socket.socket() as listener:
+        listener.bind(("127.0.0.1", 0))
+        port = listener.getsockname()[1]
+        assert benchmark.listening_sockets(port) == 0  # bound, not listening
+        listener.listen()
+        assert benchmark.listening_sockets(port) == 1
+
+
+OUTER = "main (service/__main__.py:80);run (uvicorn/main.py:655)"
+RAW = "\n".join(
+    [
+        f"{OUTER};handle (service/http_io.py:10);apply (service/core/single.py:385) 6",
+        f"{OUTER};handle (service/http_io.py:10);model_validate_json (pydantic/main.py:700) 3",
+        f"{OUTER};write (asyncio/selector_events.py:1) 1",
+    ]
+)
+
+
+def test_a_sample_counts_for_its_innermost_layer() -> None:
+    total, layers, functions = profile_small.summarise(RAW)
+    assert total == 10
+    assert layers == {
+        "service core: the numpy math (service/core)": 6,
+        "request validation (pydantic)": 3,
+        "asyncio: event loop and socket I/O": 1,
+    }
+    assert functions["apply (service/core/single.py)"] == 6
+
+
+@pytest.mark.parametrize(
+    ("file", "layer"),
+    [
+        ("service/adapters.py", "service adapters: schema to core to answer"),
+        ("service/http_io.py", "service HTTP layer (http_io, routes, errors)"),
+        ("h11/_connection.py", "uvicorn and h11: HTTP/1.1 parsing and writing"),
+        ("starlette/routing.py", "FastAPI and Starlette: routing, middleware"),
+        ("starlette/responses.py", "JSON answer (orjson) and response object"),
+        ("threading.py", None),
+    ],
+)
+def test_layers_by_file(file: str, layer: str | None) -> None:
+    assert profile_small.layer_of(file) == layer
