@@ -30,6 +30,7 @@ TITLES = {
     400: "Malformed request body",
     404: "Not found",
     405: "Method not allowed",
+    408: "Request timeout",
     413: "Request too large",
     415: "Unsupported media type",
     422: "Invalid request values",
@@ -61,12 +62,14 @@ class ProblemError(Exception):
         detail: str,
         errors: list[dict[str, str]] | None = None,
         title: str | None = None,
+        headers: dict[str, str] | None = None,
     ) -> None:
         super().__init__(detail)
         self.status = status
         self.detail = detail
         self.errors = errors
         self.title = title or TITLES.get(status, "Error")
+        self.headers = headers
 
     def body(self) -> dict[str, Any]:
         problem: dict[str, Any] = {
@@ -93,7 +96,10 @@ def problem_from_core(error: InvalidValueError) -> ProblemError:
 
 def problem_response(problem: ProblemError) -> Response:
     return Response(
-        orjson.dumps(problem.body()), status_code=problem.status, media_type=PROBLEM_MEDIA_TYPE
+        orjson.dumps(problem.body()),
+        status_code=problem.status,
+        media_type=PROBLEM_MEDIA_TYPE,
+        headers=problem.headers,
     )
 
 

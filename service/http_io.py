@@ -24,6 +24,7 @@ Small bodies are handled on the event loop; large ones in a worker thread.
 
 from __future__ import annotations
 
+import asyncio
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -133,8 +134,11 @@ def _too_large(limit: int) -> ProblemError:
     return ProblemError(413, f"the request body is larger than the limit of {limit} bytes")
 
 
-async def read_body(receive: Receive, limit: int, declared: int | None) -> bytes | bytearray:
-    """The request body, or 413 once more than ``limit`` bytes have arrived.
+async def read_body(
+    receive: Receive, limit: int, declared: int | None, idle_timeout: float
+) -> bytes | bytearray:
+    """The request body, or 413 once more than ``limit`` bytes have arrived,
+    or 408 once ``idle_timeout`` seconds pass with no part of it arriving.
 
     With a Content-Length the pieces are copied into one buffer of that size
     as they come (no list of pieces joined at the end: one body in memory,
@@ -142,7 +146,7 @@ async def read_body(receive: Receive, limit: int, declared: int | None) -> bytes
     """
     if declared is not None and declared > limit:
         raise _too_large(limit)
-    first = await _next_piece(receive)
+    first = await _next_piece(receive, idle_timeout)
     piece, more = first
     if not more:
         if len(piece) > limit:
@@ -161,7 +165,7 @@ async def read_body(receive: Receive, limit: int, declared: int | None) -> bytes
             received = end
             if not more:
                 break
-            piece, more = await _next_piece(receive)
+            piece, more = await _next_piece(receive, idle_timeout)
         if received < len(buffer):
             del buffer[received:]
         return buffer
@@ -174,11 +178,21 @@ async def read_body(receive: Receive, limit: int, declared: int | None) -> bytes
         pieces.append(piece)
         if not more:
             return b"".join(pieces)
-        piece, more = await _next_piece(receive)
+        piece, more = await _next_piece(receive, idle_timeout)
 
 
-async def _next_piece(receive: Receive) -> tuple[bytes, bool]:
-    message = await receive()
+async def _next_piece(receive: Receive, idle_timeout: float) -> tuple[bytes, bool]:
+    # uvicorn has no timeout of its own for a request body: without this, a
+    # client that declares more than it sends holds its connection forever.
+    try:
+        async with asyncio.timeout(idle_timeout):
+            message = await receive()
+    except TimeoutError:
+        raise ProblemError(
+            408,
+            f"no part of the request body arrived for {idle_timeout:g} s; the connection is closed",
+            headers={"Connection": "close"},
+        ) from None
     if message["type"] == "http.disconnect":
         raise ClientDisconnect()
     return message.get("body", b""), bool(message.get("more_body", False))
@@ -382,14 +396,21 @@ def npy_response(
 # --- the whole exchange ---------------------------------------------------------------
 
 
-async def handle(request: Request, endpoint: Endpoint, limit: int) -> Response:
-    """Read, validate, compute and answer; large bodies off the event loop."""
+async def handle(request: Request, endpoint: Endpoint, limit: int, body_timeout: float) -> Response:
+    """Read, validate, compute and answer; large bodies off the event loop.
+
+    ``limit`` is the largest body in bytes (413 past it), ``body_timeout`` the
+    seconds the body may go without a byte arriving (408 past it).
+    """
     headers = _headers(request.scope)
     media_type = _media_type(headers.get(b"content-type"))
     _require_media_type(media_type, endpoint)
     declared = headers.get(b"content-length")
     body = await read_body(
-        request.receive, limit, int(declared) if declared and declared.isdigit() else None
+        request.receive,
+        limit,
+        int(declared) if declared and declared.isdigit() else None,
+        body_timeout,
     )
     binary_in = media_type in npy.BINARY_MEDIA_TYPES
     binary_out = None if endpoint.binary_answer is None else answer_type(headers.get(b"accept"))

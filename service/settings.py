@@ -32,6 +32,13 @@ class Settings(BaseSettings):
         description="Largest request body in bytes, counted as it streams in "
         "(ROTATION_MAX_BODY_BYTES). One more is 413.",
     )
+    body_timeout: float = Field(
+        30.0,
+        gt=0,
+        le=3600,
+        description="Seconds a request body may go without a byte arriving "
+        "(ROTATION_BODY_TIMEOUT); then the answer is 408 and the connection is closed.",
+    )
     log_level: Literal["critical", "error", "warning", "info", "debug"] = Field(
         "info", description="Level of the service's and uvicorn's logs (ROTATION_LOG_LEVEL)."
     )

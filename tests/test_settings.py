@@ -35,6 +35,7 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_WORKERS": "4",
         "ROTATION_MAX_BATCH": "10",
         "ROTATION_MAX_BODY_BYTES": "2048",
+        "ROTATION_BODY_TIMEOUT": "2.5",
         "ROTATION_LOG_LEVEL": "debug",
         "ROTATION_ACCESS_LOG": "false",
         "ROTATION_CORS_ORIGINS": "https://app.example, http://localhost:3000",
@@ -51,6 +52,7 @@ def test_every_setting_comes_from_its_environment_variable(
         "workers": 4,
         "max_batch": 10,
         "max_body_bytes": 2048,
+        "body_timeout": 2.5,
         "log_level": "debug",
         "access_log": False,
         "cors_origins": ["https://app.example", "http://localhost:3000"],
@@ -71,6 +73,7 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_CORS_ORIGINS", "https://app.example/", "no path, no trailing slash"),
         ("ROTATION_CORS_ORIGINS", "app.example", "scheme://host[:port]"),
         ("ROTATION_GRACEFUL_TIMEOUT", "-1", "greater than or equal to 0"),
+        ("ROTATION_BODY_TIMEOUT", "0", "greater than 0"),
     ],
 )
 def test_a_bad_value_is_refused_with_its_name(
@@ -125,5 +128,7 @@ def test_the_readme_documents_every_setting_with_its_default() -> None:
             value = str(value).lower()
         elif isinstance(value, list):
             value = ",".join(value)
+        elif isinstance(value, float):
+            value = f"{value:g}"  # 30.0 is written 30
         expected[f"ROTATION_{name.upper()}"] = str(value)
     assert documented == expected

@@ -28,6 +28,11 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
         "description": "Malformed JSON (syntax, NaN/Infinity, nesting > 64, number > 1000 chars).",
         "content": _PROBLEM_CONTENT,
     },
+    408: {
+        "description": "The body stopped arriving: no byte of it for ROTATION_BODY_TIMEOUT "
+        "seconds (the connection is then closed).",
+        "content": _PROBLEM_CONTENT,
+    },
     413: {
         "description": "Body or a list longer than the configured limits.",
         "content": _PROBLEM_CONTENT,
@@ -223,7 +228,12 @@ def add_endpoint(
 
     async def run(request: Request) -> Response:
         settings: Settings = request.app.state.settings
-        return await handle(request, endpoint_for(settings.max_batch), settings.max_body_bytes)
+        return await handle(
+            request,
+            endpoint_for(settings.max_batch),
+            settings.max_body_bytes,
+            settings.body_timeout,
+        )
 
     router.add_api_route(
         path,

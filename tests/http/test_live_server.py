@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import socket
@@ -23,6 +24,7 @@ STARTUP_TIMEOUT = 30.0
 #: Limits given to the server through its environment.
 MAX_BATCH = 100
 MAX_BODY_BYTES = 100_000
+BODY_TIMEOUT = 1.0
 
 
 def _free_port() -> int:
@@ -38,6 +40,7 @@ def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[httpx.Client]:
         **os.environ,
         "ROTATION_MAX_BATCH": str(MAX_BATCH),
         "ROTATION_MAX_BODY_BYTES": str(MAX_BODY_BYTES),
+        "ROTATION_BODY_TIMEOUT": str(BODY_TIMEOUT),
     }
     log = tmp_path_factory.mktemp("uvicorn") / "server.log"
     with log.open("wb") as output:
@@ -153,3 +156,69 @@ def test_limits_from_the_environment(live: httpx.Client) -> None:
     ok(response)
     response = live.post("/v1/quaternions/norm", content=chunked(at_limit + b" "), headers=headers)
     problem(_read(response), 413)
+
+
+CONVERT_HEAD = (
+    b"POST /v1/rotations/convert HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\n"
+)
+QUARTER_TURN = b'{"rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 1.5}}'
+
+
+def _exchange(port: int, parts: list[bytes], pause: float = 0.0) -> tuple[bytes, float]:
+    """Send ``parts`` (``pause`` seconds apart), then read until the server closes."""
+    with socket.create_connection(("127.0.0.1", port), timeout=20) as sock:
+        start = time.monotonic()
+        for index, part in enumerate(parts):
+            if index:
+                time.sleep(pause)
+            sock.sendall(part)
+        answer = b""
+        while chunk := sock.recv(65536):
+            answer += chunk
+        return answer, time.monotonic() - start
+
+
+def _port(live: httpx.Client) -> int:
+    port = live.base_url.port
+    assert port is not None
+    return port
+
+
+@pytest.mark.parametrize(
+    "request_bytes",
+    [
+        # declares 100 bytes, sends 12
+        CONVERT_HEAD + b"Content-Length: 100\r\n\r\n" + QUARTER_TURN[:12],
+        # declares a body, sends none of it
+        CONVERT_HEAD + b"Content-Length: 100\r\n\r\n",
+        # chunked, one chunk, then nothing
+        CONVERT_HEAD + b"Transfer-Encoding: chunked\r\n\r\n5\r\n" + QUARTER_TURN[:5] + b"\r\n",
+    ],
+    ids=["short-content-length", "no-body", "stalled-chunked"],
+)
+def test_a_body_that_stops_arriving_is_408_and_the_connection_closed(
+    live: httpx.Client, request_bytes: bytes
+) -> None:
+    answer, _ = _exchange(_port(live), [request_bytes])  # returns only once the server closes
+    head, _, body = answer.partition(b"\r\n\r\n")
+    assert head.startswith(b"HTTP/1.1 408 "), answer
+    assert b"connection: close" in head.lower()
+    assert b"content-type: application/problem+json" in head.lower()
+    assert json.loads(body) == {
+        "type": "about:blank",
+        "title": "Request timeout",
+        "status": 408,
+        "detail": f"no part of the request body arrived for {BODY_TIMEOUT:g} s; "
+        "the connection is closed",
+    }
+    assert live.get("/health").status_code == 200  # and the server keeps serving
+
+
+def test_the_body_timeout_is_between_pieces_not_for_the_whole_body(live: httpx.Client) -> None:
+    # Five pieces, each BODY_TIMEOUT / 2.5 after the last: the body takes 1.6 x the
+    # timeout in all, yet never pauses for as long as the timeout.
+    pieces = [QUARTER_TURN[i : i + 15] for i in range(0, len(QUARTER_TURN), 15)]
+    head = CONVERT_HEAD + b"Content-Length: %d\r\nConnection: close\r\n\r\n" % len(QUARTER_TURN)
+    answer, took = _exchange(_port(live), [head + pieces[0], *pieces[1:]], BODY_TIMEOUT / 2.5)
+    assert answer.startswith(b"HTTP/1.1 200 "), answer
+    assert took > BODY_TIMEOUT
