@@ -111,16 +111,19 @@ def request(
 
 
 def listening_sockets(port: int) -> int | None:
-    """How many sockets listen on this loopback TCP port (one per worker with
-    SO_REUSEPORT, one in all with uvicorn's shared socket); None without /proc."""
-    try:
-        rows = Path("/proc/net/tcp").read_text().splitlines()[1:]
-    except OSError:
-        return None
+    """How many sockets listen on this TCP port (one per worker with SO_REUSEPORT,
+    one in all with uvicorn's shared socket); None without /proc."""
     count = 0
-    for row in rows:
-        local, state = row.split()[1:4:2]  # e.g. "0100007F:1F40", "0A" (listen)
-        count += state == "0A" and int(local.rsplit(":", 1)[1], 16) == port
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            rows = Path(table).read_text().splitlines()[1:]
+        except OSError:
+            if table.endswith("6"):
+                continue  # no IPv6
+            return None
+        for row in rows:
+            local, state = row.split()[1:4:2]  # e.g. "0100007F:1F40", "0A" (listen)
+            count += state == "0A" and int(local.rsplit(":", 1)[1], 16) == port
     return count
 
 
@@ -664,7 +667,7 @@ def main() -> int:
     rounds, seconds, repeats = (3, 2.0, 2) if args.quick else (5, 4.0, 3)
     if args.smoke:
         rounds, seconds, repeats, args.vectors = 1, 1.0, 1, 1000
-    wrk = ensure_wrk()
+    wrk = shutil.which("wrk") if args.smoke else ensure_wrk()  # no apt-get for a smoke run
     if wrk:
         generator = subprocess.run([wrk, "-v"], capture_output=True, text=True).stdout.split("\n")[
             0
@@ -691,7 +694,7 @@ def main() -> int:
         if "json" in only:
             with section(f"apply of {args.vectors} vectors as JSON, and the same work in-process"):
                 expected = big_json(run, vectors, repeats)
-        else:  # what the JSON answer would be: the core's own rotation
+        elif "npy" in only:  # what the JSON answer would be: the core's own rotation
             expected = np.asarray(core.apply(_rotation_quaternion(), vectors))
         if "npy" in only:
             with section(f"apply of {args.vectors} vectors as .npy"):

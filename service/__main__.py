@@ -22,7 +22,7 @@ import uvicorn
 from uvicorn.config import STARTUP_FAILURE
 from uvicorn.supervisors import Multiprocess
 
-from .listeners import ReusePortListener, balances_connections, bind_reuse_port
+from .listeners import ReusePortListener, balances_connections, host_port, reserve
 from .logging_json import uvicorn_log_config
 from .settings import Settings, get_settings
 
@@ -43,35 +43,36 @@ def uvicorn_options(settings: Settings) -> dict[str, Any]:
     }
 
 
-def serve_balanced(config: uvicorn.Config) -> None:
+def serve_balanced(config: uvicorn.Config, log_config: dict[str, Any]) -> None:
     """uvicorn's supervisor, with a SO_REUSEPORT socket bound by each worker."""
     logger = logging.getLogger("uvicorn.error")
     try:
-        # Held, never listened on, until the supervisor exits: the address is
-        # checked before any worker starts, port 0 becomes one port for all
-        # workers, and no other program can take the port between restarts.
-        reservation = bind_reuse_port(config.host, config.port)
+        # Held, never listened on, until the supervisor exits (see service.listeners).
+        reservation = reserve(config.host, config.port)
     except OSError as error:
-        logger.error("cannot bind %s:%d: %s", config.host, config.port, error)
+        logger.error("cannot bind %s: %s", host_port(config.host, config.port), error)
         sys.exit(STARTUP_FAILURE)
     with reservation:
         port = reservation.getsockname()[1]
         logger.info(
-            "Uvicorn running on http://%s:%d with %d workers, one SO_REUSEPORT socket each",
-            config.host,
-            port,
+            "Uvicorn running on http://%s with %d workers, one SO_REUSEPORT socket each",
+            host_port(config.host, port),
             config.workers,
         )
         # Each worker unpickles the listener as a socket it binds itself.
-        listener = cast(socket.socket, ReusePortListener(config.host, port))
-        Multiprocess(config, sockets=[listener]).run()
+        listener = cast(socket.socket, ReusePortListener(config.host, port, log_config))
+        supervisor = Multiprocess(config, sockets=[listener])
+        supervisor.run()
+    # uvicorn's supervisor stops when a worker fails to start, but exits 0.
+    if any(worker.exitcode == STARTUP_FAILURE for worker in supervisor.processes):
+        sys.exit(STARTUP_FAILURE)
 
 
 def main() -> None:
     settings = get_settings()
     options = uvicorn_options(settings)
     if settings.workers > 1 and balances_connections():
-        serve_balanced(uvicorn.Config(APP, **options))
+        serve_balanced(uvicorn.Config(APP, **options), options["log_config"])
     else:
         uvicorn.run(APP, **options)
 

@@ -98,7 +98,9 @@ def _require_media_type(media_type: str, endpoint: Endpoint) -> None:
         accepted += npy.BINARY_MEDIA_TYPES
     if media_type not in accepted:
         shown = media_type or "none"
-        raise ProblemError(415, f"Content-Type must be {' or '.join(accepted)}, got {shown}")
+        raise ProblemError(
+            415, f"Content-Type must be {' or '.join(accepted)}, got {shown}", headers=_CLOSE
+        )
 
 
 def answer_type(accept: bytes | None) -> str | None:
@@ -130,8 +132,15 @@ def answer_type(accept: bytes | None) -> str | None:
 # --- the body -------------------------------------------------------------------------
 
 
+#: On answers given before the whole body has arrived: the server would otherwise keep
+#: reading (and discarding) what the client still sends, for as long as it sends it.
+_CLOSE = {"Connection": "close"}
+
+
 def _too_large(limit: int) -> ProblemError:
-    return ProblemError(413, f"the request body is larger than the limit of {limit} bytes")
+    return ProblemError(
+        413, f"the request body is larger than the limit of {limit} bytes", headers=_CLOSE
+    )
 
 
 async def read_body(
@@ -140,14 +149,39 @@ async def read_body(
     """The request body, or 413 once more than ``limit`` bytes have arrived,
     or 408 once ``idle_timeout`` seconds pass with no part of it arriving.
 
+    uvicorn has no timeout of its own for a request body: without one, a
+    client that declares more than it sends holds its connection forever.
+    One timer covers the whole body and is pushed back each time a piece
+    arrives, so a slow upload that keeps moving is never cut off.
+    """
+    if declared is not None and declared > limit:
+        raise _too_large(limit)
+    loop = asyncio.get_running_loop()
+    try:
+        async with asyncio.timeout(idle_timeout) as deadline:
+
+            def arrived() -> None:
+                deadline.reschedule(loop.time() + idle_timeout)
+
+            return await _collect(receive, limit, declared, arrived)
+    except TimeoutError:
+        raise ProblemError(
+            408,
+            f"no part of the request body arrived for {idle_timeout:g} s; the connection is closed",
+            headers=_CLOSE,
+        ) from None
+
+
+async def _collect(
+    receive: Receive, limit: int, declared: int | None, arrived: Callable[[], None]
+) -> bytes | bytearray:
+    """The body's pieces, as they come (see :func:`read_body`).
+
     With a Content-Length the pieces are copied into one buffer of that size
     as they come (no list of pieces joined at the end: one body in memory,
     not two); without one (chunked), they are collected and joined.
     """
-    if declared is not None and declared > limit:
-        raise _too_large(limit)
-    first = await _next_piece(receive, idle_timeout)
-    piece, more = first
+    piece, more = await _next_piece(receive)
     if not more:
         if len(piece) > limit:
             raise _too_large(limit)
@@ -165,7 +199,8 @@ async def read_body(
             received = end
             if not more:
                 break
-            piece, more = await _next_piece(receive, idle_timeout)
+            arrived()
+            piece, more = await _next_piece(receive)
         if received < len(buffer):
             del buffer[received:]
         return buffer
@@ -178,21 +213,12 @@ async def read_body(
         pieces.append(piece)
         if not more:
             return b"".join(pieces)
-        piece, more = await _next_piece(receive, idle_timeout)
+        arrived()
+        piece, more = await _next_piece(receive)
 
 
-async def _next_piece(receive: Receive, idle_timeout: float) -> tuple[bytes, bool]:
-    # uvicorn has no timeout of its own for a request body: without this, a
-    # client that declares more than it sends holds its connection forever.
-    try:
-        async with asyncio.timeout(idle_timeout):
-            message = await receive()
-    except TimeoutError:
-        raise ProblemError(
-            408,
-            f"no part of the request body arrived for {idle_timeout:g} s; the connection is closed",
-            headers={"Connection": "close"},
-        ) from None
+async def _next_piece(receive: Receive) -> tuple[bytes, bool]:
+    message = await receive()
     if message["type"] == "http.disconnect":
         raise ClientDisconnect()
     return message.get("body", b""), bool(message.get("more_body", False))

@@ -23,7 +23,8 @@ from pathlib import Path
 import httpx
 import pytest
 
-from service.listeners import ReusePortListener, balances_connections
+from service.listeners import ReusePortListener, balances_connections, reserve
+from service.logging_json import uvicorn_log_config
 from tests.live_server import free_port
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,15 +35,76 @@ pytestmark = pytest.mark.skipif(
 )
 
 
+LOG_CONFIG = uvicorn_log_config("info")
+
+
 def test_a_listener_unpickles_as_a_socket_bound_with_reuse_port() -> None:
-    port = free_port()
-    first = pickle.loads(pickle.dumps(ReusePortListener("127.0.0.1", port)))
-    second = pickle.loads(pickle.dumps(ReusePortListener("127.0.0.1", port)))
-    with first, second:
-        for sock in (first, second):
-            assert isinstance(sock, socket.socket)
-            assert sock.getsockname() == ("127.0.0.1", port)
-            assert sock.getsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT) == 1
+    with reserve("127.0.0.1", 0) as reservation:
+        port = reservation.getsockname()[1]
+        first = pickle.loads(pickle.dumps(ReusePortListener("127.0.0.1", port, LOG_CONFIG)))
+        second = pickle.loads(pickle.dumps(ReusePortListener("127.0.0.1", port, LOG_CONFIG)))
+        with first, second:
+            for sock in (first, second):
+                assert isinstance(sock, socket.socket)
+                assert sock.getsockname() == ("127.0.0.1", port)
+                assert sock.getsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT) == 1
+
+
+def test_the_reservation_keeps_other_programs_off_the_port() -> None:
+    with reserve("127.0.0.1", 0) as reservation:
+        port = reservation.getsockname()[1]
+        with socket.socket() as other:  # as most servers bind: SO_REUSEADDR, no SO_REUSEPORT
+            other.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            with pytest.raises(OSError, match="in use"):
+                other.bind(("127.0.0.1", port))
+
+
+def test_reserving_fails_while_another_socket_listens_there() -> None:
+    for options in ([], [socket.SO_REUSEADDR, socket.SO_REUSEPORT]):  # plain, or our own kind
+        with socket.socket() as other:
+            for option in options:
+                other.setsockopt(socket.SOL_SOCKET, option, 1)
+            other.bind(("127.0.0.1", 0))
+            other.listen()
+            with pytest.raises(OSError, match="in use"):
+                reserve("127.0.0.1", other.getsockname()[1])
+
+
+def test_reserving_works_beside_time_wait_of_an_earlier_server() -> None:
+    # An earlier server without SO_REUSEPORT closed a connection first: TIME_WAIT.
+    with socket.socket() as earlier:
+        earlier.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        earlier.bind(("127.0.0.1", 0))
+        earlier.listen()
+        port = earlier.getsockname()[1]
+        client = socket.create_connection(("127.0.0.1", port))
+        accepted, _ = earlier.accept()
+        accepted.close()
+        time.sleep(0.1)
+        client.close()
+    with reserve("127.0.0.1", port) as reservation:
+        assert reservation.getsockname()[1] == port
+
+
+def test_a_worker_that_cannot_bind_exits_with_the_startup_failure_code() -> None:
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        unpickle = (
+            "import pickle; from service.listeners import ReusePortListener;"
+            "from service.logging_json import uvicorn_log_config;"
+            f"pickle.loads(pickle.dumps(ReusePortListener('127.0.0.1', {port},"
+            " uvicorn_log_config('info'))))"
+        )
+        done = subprocess.run(
+            [sys.executable, "-c", unpickle], cwd=ROOT, capture_output=True, text=True, timeout=60
+        )
+    assert done.returncode == STARTUP_FAILURE, done.stdout + done.stderr
+    logged = [json.loads(line) for line in done.stdout.splitlines()]
+    assert [line["message"] for line in logged] == [
+        f"worker cannot bind 127.0.0.1:{port}: [Errno 98] Address already in use"
+    ]
 
 
 def _service(port: int, workers: int) -> subprocess.Popen[str]:
@@ -171,3 +233,42 @@ def test_a_taken_port_fails_at_startup_with_several_workers() -> None:
     assert process.returncode == STARTUP_FAILURE, output
     errors = [json.loads(line) for line in output.splitlines()]
     assert any("cannot bind" in line["message"] for line in errors), output
+
+
+def test_a_second_copy_on_the_same_port_fails_at_startup() -> None:
+    port = free_port()
+    first = _service(port, workers=2)
+    try:
+        _wait_ready(f"http://127.0.0.1:{port}", first)
+        second = _service(port, workers=2)
+        output, _ = second.communicate(timeout=60)
+        assert second.returncode == STARTUP_FAILURE, output
+        assert any("cannot bind" in json.loads(line)["message"] for line in output.splitlines())
+        assert first.poll() is None  # the first copy serves on
+    finally:
+        first.terminate()
+        first.communicate(timeout=30)
+
+
+async def failing_app(scope: dict[str, object], receive: object, send: object) -> None:
+    """An ASGI app whose startup fails, as the service's does when its self-test fails."""
+    assert scope["type"] == "lifespan"
+    await receive()  # type: ignore[operator]
+    await send({"type": "lifespan.startup.failed", "message": "self-test failed"})  # type: ignore[operator]
+
+
+def test_the_supervisor_exits_with_the_startup_failure_code_when_a_worker_fails() -> None:
+    # uvicorn's own supervisor stops then, but exits 0: an orchestrator would not know.
+    serve = (
+        "import uvicorn; from service.__main__ import serve_balanced;"
+        "from service.logging_json import uvicorn_log_config;"
+        "log = uvicorn_log_config('info');"
+        "serve_balanced(uvicorn.Config('tests.test_listeners:failing_app', host='127.0.0.1',"
+        " port=0, workers=2, log_config=log), log)"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", serve], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == STARTUP_FAILURE, done.stdout + done.stderr
+    messages = [json.loads(line)["message"] for line in done.stdout.splitlines()]
+    assert any("failed to start, stopping the parent process" in m for m in messages), messages

@@ -222,3 +222,36 @@ def test_the_body_timeout_is_between_pieces_not_for_the_whole_body(live: httpx.C
     answer, took = _exchange(_port(live), [head + pieces[0], *pieces[1:]], BODY_TIMEOUT / 2.5)
     assert answer.startswith(b"HTTP/1.1 200 "), answer
     assert took > BODY_TIMEOUT
+
+
+@pytest.mark.parametrize(
+    ("request_bytes", "status"),
+    [
+        # declares more than the limit: answered at once
+        (CONVERT_HEAD + b"Content-Length: %d\r\n\r\n{" % (MAX_BODY_BYTES + 1), b"413"),
+        # chunked, passes the limit while streaming
+        (
+            CONVERT_HEAD
+            + b"Transfer-Encoding: chunked\r\n\r\n%x\r\n" % (MAX_BODY_BYTES + 1)
+            + b" " * (MAX_BODY_BYTES + 1)
+            + b"\r\n",
+            b"413",
+        ),
+        # not JSON: answered before the body is read
+        (
+            b"POST /v1/rotations/convert HTTP/1.1\r\nHost: test\r\nContent-Type: text/plain\r\n"
+            b"Content-Length: 1000\r\n\r\nx",
+            b"415",
+        ),
+    ],
+    ids=["413-declared", "413-streamed", "415"],
+)
+def test_an_answer_before_the_whole_body_closes_the_connection(
+    live: httpx.Client, request_bytes: bytes, status: bytes
+) -> None:
+    # The rest of the body never comes: without Connection: close the server would
+    # wait for it (each byte a trickling client sends would keep it waiting).
+    answer, _ = _exchange(_port(live), [request_bytes])
+    head = answer.partition(b"\r\n\r\n")[0].lower()
+    assert head.startswith(b"http/1.1 " + status), answer[:300]
+    assert b"connection: close" in head
