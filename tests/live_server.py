@@ -3,16 +3,26 @@
 from __future__ import annotations
 
 import os
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
-from typing import IO
+from contextlib import contextmanager, suppress
+from typing import IO, Any
 
 import httpx
+
+
+def kill_process_group(process: subprocess.Popen[Any]) -> None:
+    """SIGKILL a server started with ``start_new_session=True`` and every process it
+    started (uvicorn's workers): killing the supervisor alone leaves its workers
+    holding the output pipe, and reading the pipe to its end would then never end."""
+    with suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)
+    process.communicate(timeout=30)
 
 
 def free_port() -> int:

@@ -25,7 +25,7 @@ import pytest
 
 from service.listeners import ReusePortListener, balances_connections, reserve
 from service.logging_json import uvicorn_log_config
-from tests.live_server import free_port
+from tests.live_server import free_port, kill_process_group
 
 ROOT = Path(__file__).resolve().parent.parent
 STARTUP_FAILURE = 3  # uvicorn's exit code when the server cannot start
@@ -120,13 +120,14 @@ def _service(port: int, workers: int) -> subprocess.Popen[str]:
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
+        start_new_session=True,  # so that a failed test can kill it and its workers
     )
 
 
 def _wait_ready(base: str, process: subprocess.Popen[str], timeout: float = 60.0) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        assert process.poll() is None, process.communicate()[0]
+        assert process.poll() is None, f"python -m service exited with {process.returncode}"
         try:
             if httpx.get(f"{base}/ready", timeout=1).status_code == 200:
                 return
@@ -211,8 +212,7 @@ def test_two_workers_share_a_burst_of_connections_also_after_a_restart() -> None
         output, _ = process.communicate(timeout=30)
     finally:
         if process.poll() is None:
-            process.kill()
-            process.communicate()
+            kill_process_group(process)
     assert process.returncode == 0, output
     lines = [json.loads(line) for line in output.splitlines()]
     first, second = _served_by(lines, "burst-1"), _served_by(lines, "burst-2")
@@ -241,13 +241,16 @@ def test_a_second_copy_on_the_same_port_fails_at_startup() -> None:
     try:
         _wait_ready(f"http://127.0.0.1:{port}", first)
         second = _service(port, workers=2)
-        output, _ = second.communicate(timeout=60)
+        try:
+            output, _ = second.communicate(timeout=60)
+        finally:
+            if second.poll() is None:
+                kill_process_group(second)
         assert second.returncode == STARTUP_FAILURE, output
         assert any("cannot bind" in json.loads(line)["message"] for line in output.splitlines())
         assert first.poll() is None  # the first copy serves on
     finally:
-        first.terminate()
-        first.communicate(timeout=30)
+        kill_process_group(first)
 
 
 async def failing_app(scope: dict[str, object], receive: object, send: object) -> None:

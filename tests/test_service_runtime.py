@@ -35,7 +35,7 @@ from service.logging_json import (
     JsonFormatter,
 )
 from service.settings import Settings
-from tests.live_server import free_port
+from tests.live_server import free_port, kill_process_group
 
 ROOT = Path(__file__).resolve().parent.parent
 CONVERT = "/v1/rotations/convert"
@@ -250,7 +250,7 @@ def test_background_handler_never_blocks_the_caller_and_counts_what_it_drops() -
 def _wait_ready(base: str, process: subprocess.Popen[str], timeout: float = 30) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        assert process.poll() is None, process.communicate()[0]
+        assert process.poll() is None, process.communicate(timeout=10)[0]
         try:
             if httpx.get(f"{base}/ready", timeout=1).status_code == 200:
                 return
@@ -275,6 +275,7 @@ def test_python_m_service_logs_json_runs_the_workers_and_drains_on_sigterm() -> 
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
+        start_new_session=True,  # so that a failed test can kill it and its workers
     )
     try:
         _wait_ready(base, process)
@@ -305,8 +306,7 @@ def test_python_m_service_logs_json_runs_the_workers_and_drains_on_sigterm() -> 
         output, _ = process.communicate(timeout=20)
     finally:
         if process.poll() is None:
-            process.kill()
-            process.communicate()
+            kill_process_group(process)
     assert process.returncode == 0, output
 
     lines = [json.loads(line) for line in output.splitlines()]  # every line is JSON
