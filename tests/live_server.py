@@ -11,9 +11,12 @@ import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
+from pathlib import Path
 from typing import IO, Any
 
 import httpx
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def kill_process_group(process: subprocess.Popen[Any]) -> None:
@@ -23,6 +26,42 @@ def kill_process_group(process: subprocess.Popen[Any]) -> None:
     with suppress(ProcessLookupError):
         os.killpg(process.pid, signal.SIGKILL)
     process.communicate(timeout=30)
+
+
+def start_service(port: int, workers: int) -> subprocess.Popen[str]:
+    """``python -m service`` on 127.0.0.1:port, its JSON log lines on its stdout pipe.
+
+    No ROTATION_* variable of the caller's environment leaks in. It runs in a
+    session of its own, so that :func:`kill_process_group` can stop it and
+    its workers."""
+    env = {
+        **{k: v for k, v in os.environ.items() if not k.startswith("ROTATION_")},
+        "ROTATION_PORT": str(port),
+        "ROTATION_WORKERS": str(workers),
+    }
+    return subprocess.Popen(
+        [sys.executable, "-m", "service"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+    )
+
+
+def wait_ready(base: str, process: subprocess.Popen[str], timeout: float = 60.0) -> None:
+    """Until GET /ready answers 200 (as soon as one worker is ready)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert process.poll() is None, f"python -m service exited with {process.returncode}"
+        try:
+            if httpx.get(f"{base}/ready", timeout=1).status_code == 200:
+                return
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.1)
+    raise AssertionError(f"python -m service was not ready within {timeout} s")
 
 
 def free_port() -> int:

@@ -20,12 +20,11 @@ import time
 from collections import Counter
 from pathlib import Path
 
-import httpx
 import pytest
 
 from service.listeners import ReusePortListener, balances_connections, reserve
 from service.logging_json import uvicorn_log_config
-from tests.live_server import free_port, kill_process_group
+from tests.live_server import free_port, kill_process_group, start_service, wait_ready
 
 ROOT = Path(__file__).resolve().parent.parent
 STARTUP_FAILURE = 3  # uvicorn's exit code when the server cannot start
@@ -107,36 +106,6 @@ def test_a_worker_that_cannot_bind_exits_with_the_startup_failure_code() -> None
     ]
 
 
-def _service(port: int, workers: int) -> subprocess.Popen[str]:
-    env = {
-        **{k: v for k, v in os.environ.items() if not k.startswith("ROTATION_")},
-        "ROTATION_PORT": str(port),
-        "ROTATION_WORKERS": str(workers),
-    }
-    return subprocess.Popen(
-        [sys.executable, "-m", "service"],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # so that a failed test can kill it and its workers
-    )
-
-
-def _wait_ready(base: str, process: subprocess.Popen[str], timeout: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert process.poll() is None, f"python -m service exited with {process.returncode}"
-        try:
-            if httpx.get(f"{base}/ready", timeout=1).status_code == 200:
-                return
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.1)
-    raise AssertionError(f"python -m service was not ready within {timeout} s")
-
-
 def _listening_sockets(port: int) -> int:
     """How many sockets listen on this TCP port (IPv4), from /proc/net/tcp."""
     rows = Path("/proc/net/tcp").read_text().splitlines()[1:]
@@ -187,9 +156,9 @@ def _served_by(lines: list[dict[str, object]], marker: str) -> Counter[object]:
 def test_two_workers_share_a_burst_of_connections_also_after_a_restart() -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
-    process = _service(port, workers=2)
+    process = start_service(port, workers=2)
     try:
-        _wait_ready(base, process)
+        wait_ready(base, process)
         _wait_listening(port, 2)
         _burst(port, "burst-1")
 
@@ -204,7 +173,7 @@ def test_two_workers_share_a_burst_of_connections_also_after_a_restart() -> None
             if len(workers) == 2 and killed not in workers:
                 break
             time.sleep(0.2)
-        _wait_ready(base, process)
+        wait_ready(base, process)
         _wait_listening(port, 2)
         _burst(port, "burst-2")
         time.sleep(1)
@@ -228,7 +197,7 @@ def test_a_taken_port_fails_at_startup_with_several_workers() -> None:
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
         taken.listen()
-        process = _service(taken.getsockname()[1], workers=2)
+        process = start_service(taken.getsockname()[1], workers=2)
         output, _ = process.communicate(timeout=60)
     assert process.returncode == STARTUP_FAILURE, output
     errors = [json.loads(line) for line in output.splitlines()]
@@ -237,10 +206,10 @@ def test_a_taken_port_fails_at_startup_with_several_workers() -> None:
 
 def test_a_second_copy_on_the_same_port_fails_at_startup() -> None:
     port = free_port()
-    first = _service(port, workers=2)
+    first = start_service(port, workers=2)
     try:
-        _wait_ready(f"http://127.0.0.1:{port}", first)
-        second = _service(port, workers=2)
+        wait_ready(f"http://127.0.0.1:{port}", first)
+        second = start_service(port, workers=2)
         try:
             output, _ = second.communicate(timeout=60)
         finally:

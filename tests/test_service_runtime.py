@@ -11,10 +11,7 @@ from __future__ import annotations
 import io
 import json
 import logging
-import os
 import signal
-import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -35,7 +32,7 @@ from service.logging_json import (
     JsonFormatter,
 )
 from service.settings import Settings
-from tests.live_server import free_port, kill_process_group
+from tests.live_server import free_port, kill_process_group, start_service, wait_ready
 
 ROOT = Path(__file__).resolve().parent.parent
 CONVERT = "/v1/rotations/convert"
@@ -247,38 +244,12 @@ def test_background_handler_never_blocks_the_caller_and_counts_what_it_drops() -
 # --- python -m service ----------------------------------------------------------------------
 
 
-def _wait_ready(base: str, process: subprocess.Popen[str], timeout: float = 30) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert process.poll() is None, process.communicate(timeout=10)[0]
-        try:
-            if httpx.get(f"{base}/ready", timeout=1).status_code == 200:
-                return
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.1)
-    raise AssertionError(f"python -m service was not ready within {timeout} s")
-
-
 def test_python_m_service_logs_json_runs_the_workers_and_drains_on_sigterm() -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
-    env = {
-        **{k: v for k, v in os.environ.items() if not k.startswith("ROTATION_")},
-        "ROTATION_PORT": str(port),
-        "ROTATION_WORKERS": "2",
-    }
-    process = subprocess.Popen(
-        [sys.executable, "-m", "service"],
-        cwd=ROOT,
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,  # so that a failed test can kill it and its workers
-    )
+    process = start_service(port, workers=2)
     try:
-        _wait_ready(base, process)
+        wait_ready(base, process)
         assert httpx.post(f"{base}{CONVERT}", json=QUARTER_TURN).status_code == 200
 
         # A request whose body is still arriving when SIGTERM comes: it must be answered.
