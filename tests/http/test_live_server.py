@@ -4,13 +4,9 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import socket
-import subprocess
-import sys
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import httpx
 import numpy as np
@@ -18,60 +14,23 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from tests.http import assert_canonical, assert_same_rotation, check_response, ok, problem
+from tests.live_server import running_server
 
-REPO = Path(__file__).resolve().parents[2]
-STARTUP_TIMEOUT = 30.0
 #: Limits given to the server through its environment.
 MAX_BATCH = 100
 MAX_BODY_BYTES = 100_000
 BODY_TIMEOUT = 1.0
 
 
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
 @pytest.fixture(scope="module")
-def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[httpx.Client]:
-    port = _free_port()
+def live() -> Iterator[httpx.Client]:
     env = {
-        **os.environ,
         "ROTATION_MAX_BATCH": str(MAX_BATCH),
         "ROTATION_MAX_BODY_BYTES": str(MAX_BODY_BYTES),
         "ROTATION_BODY_TIMEOUT": str(BODY_TIMEOUT),
     }
-    log = tmp_path_factory.mktemp("uvicorn") / "server.log"
-    with log.open("wb") as output:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", "service.app:app",
-             "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"],
-            cwd=REPO, env=env, stdout=output, stderr=subprocess.STDOUT,
-        )  # fmt: skip
-    try:
-        base = f"http://127.0.0.1:{port}"
-        with httpx.Client(base_url=base, timeout=10.0) as client:
-            deadline = time.monotonic() + STARTUP_TIMEOUT
-            while True:
-                if process.poll() is not None:
-                    pytest.fail(f"uvicorn exited with {process.returncode}:\n{log.read_text()}")
-                try:
-                    if client.get("/health", timeout=1.0).status_code == 200:
-                        break
-                except httpx.TransportError:
-                    pass
-                if time.monotonic() > deadline:
-                    pytest.fail(f"no /health within {STARTUP_TIMEOUT} s:\n{log.read_text()}")
-                time.sleep(0.1)
-            yield client
-    finally:
-        process.terminate()
-        try:
-            process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=10)
+    with running_server(env) as base, httpx.Client(base_url=base, timeout=10.0) as client:
+        yield client
 
 
 def _read(response: httpx.Response) -> httpx.Response:
