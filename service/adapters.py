@@ -316,7 +316,7 @@ def rotation_result(q: FloatArray, output: rs.OutputSpec, passive: bool) -> dict
     euler = output.euler
     if euler is not None:
         include.add("euler")
-    scale = core.DEGREES_PER_RADIAN if output.degrees else 1.0
+    scale = 180.0 / math.pi if output.degrees else 1.0
     result: dict[str, Any] = {}
     if "quaternion" in include:
         if output.quaternion_order == "wxyz":
@@ -391,7 +391,7 @@ def _single_rotation_result(
     euler = output.euler
     if euler is not None:
         include.add("euler")
-    scale = core.DEGREES_PER_RADIAN if output.degrees else 1.0
+    scale = 180.0 / math.pi if output.degrees else 1.0
     result: dict[str, Any] = {}
     if "quaternion" in include:
         if output.quaternion_order == "wxyz":

@@ -1,15 +1,16 @@
 """The numpy core: quaternion algebra and rotation math. Imports no web framework.
 
-Conventions (stated once, here and in the README):
+The conventions (component order, active and passive, intrinsic and
+extrinsic, output ranges, units) are stated once, in ``docs/conventions.md``;
+each module's docstring says how it implements its part of them.
 
-- A quaternion is ``(..., 4)``, scalar first: ``[w, x, y, z]`` = w + xi + yj + zk,
-  Hamilton's product (ij = k). Leading axes are batch axes.
-- A rotation is a unit quaternion q; it rotates vectors actively, v' = q v q*,
-  by the right-hand rule. Matrices are active (v' = R v) unless ``passive``,
-  which means the frame-transformation matrix, Rᵀ.
-- Euler sequences: intrinsic = about the moving axes, extrinsic = about the
-  fixed axes; see :mod:`.euler`.
-- Angles are radians unless a function takes ``degrees=True``.
+Layout: one module per representation (:mod:`.unit` for quaternions as
+rotations, :mod:`.matrix`, :mod:`.euler`, :mod:`.axis_angle`,
+:mod:`.rotation_vector`), :mod:`.operations` on rotations, :mod:`.quaternion`
+for the general quaternion algebra; underneath, :mod:`.kernels` (one formula
+for one item and for a batch), :mod:`.angles` and :mod:`.exact` (exact
+degrees, double-double arithmetic), :mod:`.arrays` (checked input, batches)
+and :mod:`.errors`.
 
 Every function raises :class:`InvalidValueError` (and nothing else) for input
 values it cannot accept.
@@ -17,36 +18,39 @@ values it cannot accept.
 
 from . import quaternion
 from .arrays import broadcast_to_batch, checked_array, common_batch
-from .errors import InvalidValueError
-from .euler import euler_from_quaternion, parse_sequence, quaternion_from_euler
-from .operations import apply, compose, inverse, power, product
-from .rotation import (
-    DEGREES_PER_RADIAN,
-    RADIANS_PER_DEGREE,
+from .axis_angle import (
     axis_angle_from_quaternion,
-    canonical,
-    matrix_from_quaternion,
     quaternion_from_axis_angle,
-    quaternion_from_matrix,
-    quaternion_from_rotation_vector,
-    quaternion_from_wxyz,
-    quaternion_from_xyzw,
     rotation_vector_from_quaternion,
-    wxyz_to_xyzw,
 )
+from .errors import InvalidValueError
+from .euler import (
+    euler_from_quaternion,
+    euler_from_quaternion_one,
+    parse_sequence,
+    quaternion_from_euler,
+    quaternion_from_euler_one,
+)
+from .exact import degrees_from_radians
+from .matrix import matrix_from_quaternion, quaternion_from_matrix
+from .operations import apply, apply_one, compose, inverse, power
+from .quaternion import product
+from .rotation_vector import quaternion_from_rotation_vector
+from .unit import canonical, quaternion_from_wxyz, quaternion_from_xyzw, wxyz_to_xyzw
 
 __all__ = [
-    "DEGREES_PER_RADIAN",
-    "RADIANS_PER_DEGREE",
     "InvalidValueError",
     "apply",
+    "apply_one",
     "axis_angle_from_quaternion",
     "broadcast_to_batch",
     "canonical",
     "checked_array",
     "common_batch",
     "compose",
+    "degrees_from_radians",
     "euler_from_quaternion",
+    "euler_from_quaternion_one",
     "inverse",
     "matrix_from_quaternion",
     "parse_sequence",
@@ -55,6 +59,7 @@ __all__ = [
     "quaternion",
     "quaternion_from_axis_angle",
     "quaternion_from_euler",
+    "quaternion_from_euler_one",
     "quaternion_from_matrix",
     "quaternion_from_rotation_vector",
     "quaternion_from_wxyz",

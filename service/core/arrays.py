@@ -1,9 +1,10 @@
 """Turning caller input into checked float64 arrays, and batch bookkeeping.
 
 Every array the core accepts is either a single item (shape ``item_shape``)
-or a batch of them (shape ``(N, *item_shape)``, N >= 1): one leading batch
+or a batch of them (shape ``(N, *item_shape)``, N >= 0): one leading batch
 axis at most. A batch of one is still a batch: it does not broadcast against
-a batch of another size.
+a batch of another size; an empty batch (N = 0) gives empty results, as
+numpy does.
 """
 
 from __future__ import annotations
@@ -34,13 +35,13 @@ def checked_array(value: ArrayLike, item_shape: tuple[int, ...], what: str) -> F
     except (ValueError, TypeError, OverflowError) as exc:
         raise InvalidValueError(f"{what} must be numbers shaped {_shape_text(item_shape)}") from exc
     k = len(item_shape)
+    if array.shape == (0,) and k > 0:
+        array = array.reshape(0, *item_shape)  # [] is an empty batch of any item shape
     if not (array.shape == item_shape or (array.ndim == k + 1 and array.shape[1:] == item_shape)):
         raise InvalidValueError(
             f"{what} must have shape {_shape_text(item_shape)} or N×{_shape_text(item_shape)}, "
             f"got {_shape_text(array.shape)}"
         )
-    if array.ndim == k + 1 and array.shape[0] == 0:
-        raise InvalidValueError(f"{what} is an empty batch (N must be at least 1)")
     finite = np.isfinite(array)
     if not finite.all():
         bad = int(np.argmin(finite.ravel()))

@@ -25,14 +25,19 @@ is exact at and near gimbal lock and works for all twelve sequences alike.
 
 from __future__ import annotations
 
+import math
 from itertools import pairwise
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .arrays import FloatArray, checked_array, non_negative_zero
+from .angles import half_turn_sincos, wrap
+from .arrays import FloatArray, checked_array
 from .errors import InvalidValueError
-from .quaternion import multiply
+from .exact import degrees_from_radians
+from .kernels import Kernel, kernel
+from .quaternion import hamilton
 
 GIMBAL_LOCK_WINDOW = 1e-7
 THIRD_ANGLE_ZERO_WINDOW = 0.5e-15
@@ -59,12 +64,25 @@ def parse_sequence(sequence: str, *, for_output: bool = False) -> str:
     return seq
 
 
-def _elementary(axis: int, angle: FloatArray) -> FloatArray:
-    half = np.asarray(angle) / 2
-    q = np.zeros((*half.shape, 4))
-    q[..., 0] = np.cos(half)
-    q[..., 1 + axis] = np.sin(half)
+def _from_euler(
+    xp: Any, angles: tuple[Any, ...], *, sequence: str, intrinsic: bool, degrees: bool = False
+) -> tuple[Any, ...]:
+    turns = []
+    for letter, angle in zip(sequence, angles, strict=True):
+        sine, cosine = half_turn_sincos(xp, angle, degrees=degrees)
+        parts = [cosine, 0.0, 0.0, 0.0]
+        parts[1 + _AXES.index(letter)] = sine
+        turns.append(tuple(parts))
+    if not intrinsic:
+        turns.reverse()
+    q = turns[0]
+    for turn in turns[1:]:
+        q = hamilton(xp, q, turn)
     return q
+
+
+#: One kernel per number of angles (the item shape of ``angles``).
+_FROM_EULER: dict[int, Kernel] = {k: kernel((k,), out=(4,))(_from_euler) for k in (1, 2, 3)}
 
 
 def quaternion_from_euler(
@@ -72,55 +90,52 @@ def quaternion_from_euler(
 ) -> FloatArray:
     """Unit quaternion of an Euler sequence; ``angles`` is (k,) or (N, k), k = len(sequence)."""
     seq = parse_sequence(sequence)
-    angles = checked_array(angles, (len(seq),), f"angles of sequence {sequence!r}")
-    if degrees:
-        angles = angles * (np.pi / 180.0)
-    turns = [_elementary(_AXES.index(letter), angles[..., i]) for i, letter in enumerate(seq)]
-    if not intrinsic:
-        turns.reverse()
-    q = turns[0]
-    for turn in turns[1:]:
-        q = multiply(q, turn)
-    return q
+    checked = checked_array(angles, (len(seq),), f"angles of sequence {sequence!r}")
+    result: FloatArray = _FROM_EULER[len(seq)](
+        checked, sequence=seq, intrinsic=intrinsic, degrees=degrees
+    )
+    return result
 
 
-def _wrap(angle: FloatArray) -> FloatArray:
-    """Into (−π, π]."""
-    wrapped = np.where(angle > np.pi, angle - 2 * np.pi, angle)
-    wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)
-    return np.asarray(wrapped)
+def quaternion_from_euler_one(
+    sequence: str, angles: tuple[float, ...], *, intrinsic: bool, degrees: bool = False
+) -> tuple[float, ...]:
+    """:func:`quaternion_from_euler` of one list of angles (checked: one per letter, finite)."""
+    seq = parse_sequence(sequence)
+    result: tuple[float, ...] = _FROM_EULER[len(seq)].one(
+        angles, sequence=seq, intrinsic=intrinsic, degrees=degrees
+    )
+    return result
 
 
-def euler_from_quaternion(
-    q: FloatArray, sequence: str, *, intrinsic: bool
-) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """(angles (..., 3), gimbal_lock (...)) of a unit quaternion for a 3-letter sequence."""
-    seq = parse_sequence(sequence, for_output=True)
+def _to_euler(
+    xp: Any, q: tuple[Any, ...], *, sequence: str, intrinsic: bool, degrees: bool = False
+) -> tuple[tuple[Any, Any, Any], Any]:
     # The method is stated for extrinsic sequences; an intrinsic sequence is the
     # extrinsic one reversed, with its angles reversed.
-    ext = seq if not intrinsic else seq[::-1]
+    ext = sequence if not intrinsic else sequence[::-1]
     i, j, k = (_AXES.index(letter) for letter in ext)
     proper = i == k
     if proper:
         k = 3 - i - j
     sign = (i - j) * (j - k) * (k - i) // 2  # +1 for an even permutation of xyz
-    w = q[..., 0]
-    qi, qj, qk = q[..., 1 + i], q[..., 1 + j], q[..., 1 + k] * sign
+    w = q[0]
+    qi, qj, qk = q[1 + i], q[1 + j], q[1 + k] * sign
     if proper:
         a, b, c, d = w, qi, qj, qk
     else:
         a, b, c, d = w - qj, qi + qk, qj + w, qk - qi
-    middle = 2 * np.arctan2(np.hypot(c, d), np.hypot(a, b))  # in [0, π]
-    half_sum = np.arctan2(b, a)
-    half_difference = np.arctan2(d, c)
+    middle = 2 * xp.arctan2(xp.hypot(c, d), xp.hypot(a, b))  # in [0, π]
+    half_sum = xp.arctan2(b, a)
+    half_difference = xp.arctan2(d, c)
     if not proper:
-        middle = middle - np.pi / 2
-        singular_low, singular_high = -np.pi / 2, np.pi / 2
+        middle = middle - math.pi / 2
+        singular_low, singular_high = -math.pi / 2, math.pi / 2
     else:
-        singular_low, singular_high = 0.0, np.pi
-    distance_low = np.abs(middle - singular_low)
-    distance_high = np.abs(middle - singular_high)
-    gimbal_lock = np.minimum(distance_low, distance_high) <= GIMBAL_LOCK_WINDOW
+        singular_low, singular_high = 0.0, math.pi
+    distance_low = xp.abs(middle - singular_low)
+    distance_high = xp.abs(middle - singular_high)
+    gimbal_lock = (distance_low <= GIMBAL_LOCK_WINDOW) | (distance_high <= GIMBAL_LOCK_WINDOW)
     at_low = distance_low <= THIRD_ANGLE_ZERO_WINDOW
     at_high = distance_high <= THIRD_ANGLE_ZERO_WINDOW
 
@@ -130,16 +145,41 @@ def euler_from_quaternion(
     # At the singular point only first + last (low) or last − first (high)
     # is defined; the angle that is reported third is set to 0. Reported
     # third is ext_last for an extrinsic sequence, ext_first for an intrinsic one.
+    locked = at_low | at_high
     if intrinsic:
-        ext_last = np.where(at_low, 2 * half_sum, np.where(at_high, 2 * half_difference, ext_last))
-        ext_first = np.where(at_low | at_high, 0.0, ext_first)
+        ext_last = xp.where(at_low, 2 * half_sum, xp.where(at_high, 2 * half_difference, ext_last))
+        ext_first = xp.where(locked, 0.0, ext_first)
     else:
-        ext_first = np.where(
-            at_low, 2 * half_sum, np.where(at_high, -2 * half_difference, ext_first)
+        ext_first = xp.where(
+            at_low, 2 * half_sum, xp.where(at_high, -2 * half_difference, ext_first)
         )
-        ext_last = np.where(at_low | at_high, 0.0, ext_last)
+        ext_last = xp.where(locked, 0.0, ext_last)
     if not proper:
         ext_last = sign * ext_last
     first, last = (ext_last, ext_first) if intrinsic else (ext_first, ext_last)
-    angles = np.stack((_wrap(first), middle, _wrap(last)), axis=-1)
-    return np.asarray(non_negative_zero(angles)), np.asarray(gimbal_lock)
+    angles = (wrap(xp, first), middle, wrap(xp, last))
+    if degrees:
+        angles = tuple(degrees_from_radians(angle) for angle in angles)
+    first, middle, last = (angle + 0.0 for angle in angles)
+    return (first, middle, last), gimbal_lock
+
+
+_TO_EULER = kernel((4,), out=[(3,), ()])(_to_euler)
+
+
+def euler_from_quaternion(
+    q: FloatArray, sequence: str, *, intrinsic: bool, degrees: bool = False
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """(angles (..., 3), gimbal_lock (...)) of a unit quaternion for a 3-letter sequence."""
+    seq = parse_sequence(sequence, for_output=True)
+    angles, lock = _TO_EULER(q, sequence=seq, intrinsic=intrinsic, degrees=degrees)
+    return angles, lock.astype(bool)
+
+
+def euler_from_quaternion_one(
+    q: tuple[float, ...], sequence: str, *, intrinsic: bool, degrees: bool = False
+) -> tuple[tuple[float, float, float], bool]:
+    """:func:`euler_from_quaternion` of one unit quaternion."""
+    seq = parse_sequence(sequence, for_output=True)
+    angles, lock = _TO_EULER.one(q, sequence=seq, intrinsic=intrinsic, degrees=degrees)
+    return angles, bool(lock)

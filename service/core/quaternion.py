@@ -18,10 +18,14 @@ sin(ρθ)/sin θ is evaluated so it stays exact as |v| → 0.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .arrays import FloatArray
 from .errors import InvalidValueError
+from .kernels import ARRAYS, kernel
+from .unit import norm_of
 
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 
@@ -76,23 +80,20 @@ def product(factors: FloatArray) -> FloatArray:
         return np.asarray(np.ldexp(mantissa[0], np.clip(exponent[0], -2200, 2200)[..., None]))
 
 
-def multiply(p: FloatArray, q: FloatArray) -> FloatArray:
-    """The Hamilton product p q = p0 q0 − p·q + p0 q + q0 p + p × q.
-
-    Written out per component: ``np.cross`` costs more than the whole product
-    for small arrays.
-    """
-    p0, p1, p2, p3 = np.moveaxis(np.asarray(p), -1, 0)
-    q0, q1, q2, q3 = np.moveaxis(np.asarray(q), -1, 0)
-    return np.stack(
-        (
-            p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3,
-            p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2,
-            p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1,
-            p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0,
-        ),
-        axis=-1,
+def hamilton(xp: Any, p: tuple[Any, ...], q: tuple[Any, ...]) -> tuple[Any, ...]:
+    """The Hamilton product p q = p0 q0 − p·q + p0 q + q0 p + p × q, by components."""
+    p0, p1, p2, p3 = p
+    q0, q1, q2, q3 = q
+    return (
+        p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3,
+        p0 * q1 + p1 * q0 + p2 * q3 - p3 * q2,
+        p0 * q2 - p1 * q3 + p2 * q0 + p3 * q1,
+        p0 * q3 + p1 * q2 - p2 * q1 + p3 * q0,
     )
+
+
+#: p q of arrays ``(..., 4)`` (broadcasting); ``multiply.one`` of two 4-tuples.
+multiply = kernel((4,), (4,), out=(4,))(hamilton)
 
 
 def conjugate(q: FloatArray) -> FloatArray:
@@ -103,10 +104,7 @@ def conjugate(q: FloatArray) -> FloatArray:
 def vector_norm(v: FloatArray) -> FloatArray:
     """|v| of the last axis (length 3 or 4) by chained hypot: no overflow, no underflow."""
     v = np.asarray(v)
-    result = np.hypot(v[..., 0], v[..., 1])
-    for k in range(2, v.shape[-1]):
-        result = np.hypot(result, v[..., k])
-    return result
+    return np.asarray(norm_of(ARRAYS, tuple(v[..., k] for k in range(v.shape[-1]))))
 
 
 def _magnitude(q: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -170,7 +168,7 @@ def exp(q: FloatArray) -> FloatArray:
     return np.concatenate(
         (
             (scale * np.cos(angle))[..., None],
-            (scale * sinc(angle))[..., None] * v,
+            (scale * sinc(ARRAYS, angle))[..., None] * v,
         ),
         axis=-1,
     )
@@ -226,15 +224,14 @@ def _flat(values: FloatArray, shape: tuple[int, ...]) -> FloatArray:
     return np.ascontiguousarray(np.broadcast_to(values, shape), dtype=np.float64).reshape(-1)
 
 
-def sinc(x: FloatArray) -> FloatArray:
+def sinc(xp: Any, x: Any) -> Any:
     """sin(x)/x, with the Taylor series 1 − x²/6 + x⁴/120 below |x| = 1e-4.
 
     There the series' first omitted term (x⁶/5040 < 2e-28) is far below one ulp,
     and the 0/0 at x = 0 never arises. (``np.sinc`` is sin(πx)/(πx) and rounds
     x/π·π, so it is not used.)
     """
-    x = np.asarray(x, dtype=np.float64)
-    small = np.abs(x) < 1e-4
+    small = xp.abs(x) < 1e-4
     x2 = x * x
-    safe = np.where(small, 1.0, x)
-    return np.where(small, 1.0 - x2 / 6.0 + x2 * x2 / 120.0, np.sin(safe) / safe)
+    safe = xp.where(small, 1.0, x)
+    return xp.where(small, 1.0 - x2 / 6.0 + x2 * x2 / 120.0, xp.sin(safe) / safe)

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import example, given
 from hypothesis import strategies as st
 
@@ -278,3 +279,63 @@ def test_checked_array(v: np.ndarray) -> None:
     assert_batch_is_loop(
         core.checked_array(v.tolist(), (3,), "v"), lambda a: core.checked_array(a, (3,), "v"), v
     )
+
+
+# --- empty batches (contract v1.1: N = 0 is a batch like any other) -------------------
+
+EMPTY_Q = np.empty((0, 4))
+
+
+@pytest.mark.parametrize(
+    ("name", "call", "shape"),
+    [
+        ("wxyz", lambda: core.quaternion_from_wxyz(EMPTY_Q), (0, 4)),
+        ("wxyz []", lambda: core.quaternion_from_wxyz([]), (0, 4)),
+        ("xyzw", lambda: core.quaternion_from_xyzw(EMPTY_Q), (0, 4)),
+        ("matrix", lambda: core.quaternion_from_matrix(np.empty((0, 3, 3))), (0, 4)),
+        (
+            "euler",
+            lambda: core.quaternion_from_euler("zyx", np.empty((0, 3)), intrinsic=True),
+            (0, 4),
+        ),
+        ("axis-angle", lambda: core.quaternion_from_axis_angle(np.empty((0, 3)), []), (0, 4)),
+        ("axis, angles", lambda: core.quaternion_from_axis_angle([0, 0, 1], []), (0, 4)),
+        ("vector", lambda: core.quaternion_from_rotation_vector(np.empty((0, 3))), (0, 4)),
+        ("to matrix", lambda: core.matrix_from_quaternion(EMPTY_Q), (0, 3, 3)),
+        ("to vector", lambda: core.rotation_vector_from_quaternion(EMPTY_Q), (0, 3)),
+        (
+            "to euler",
+            lambda: core.euler_from_quaternion(EMPTY_Q, "zxz", intrinsic=False)[0],
+            (0, 3),
+        ),
+        ("canonical", lambda: core.canonical(EMPTY_Q), (0, 4)),
+        ("inverse", lambda: core.inverse(EMPTY_Q), (0, 4)),
+        ("power", lambda: core.power(EMPTY_Q, 0.5), (0, 4)),
+        ("compose", lambda: core.compose(np.empty((3, 0, 4))), (0, 4)),
+        ("apply, one vector", lambda: core.apply(EMPTY_Q, [1.0, 2.0, 3.0]), (0, 3)),
+        (
+            "apply, one rotation",
+            lambda: core.apply(np.array([1.0, 0, 0, 0]), np.empty((0, 3))),
+            (0, 3),
+        ),
+        ("product", lambda: qa.product(np.empty((2, 0, 4))), (0, 4)),
+        ("norm", lambda: qa.norm(EMPTY_Q), (0,)),
+        ("log", lambda: qa.log(EMPTY_Q), (0, 4)),
+        ("power (algebra)", lambda: qa.power(EMPTY_Q, -1.0), (0, 4)),
+        ("inverse (algebra)", lambda: qa.inverse(EMPTY_Q), (0, 4)),
+    ],
+    ids=lambda value: value if isinstance(value, str) else "",
+)
+def test_empty_batch_gives_empty_results(
+    name: str, call: Callable[[], Any], shape: tuple[int, ...]
+) -> None:
+    result = np.asarray(call())
+    assert result.shape == shape, name
+    assert result.dtype == np.float64
+
+
+def test_empty_axis_angle_batch_of_the_output() -> None:
+    axis, angle = core.axis_angle_from_quaternion(EMPTY_Q)
+    assert axis.shape == (0, 3) and angle.shape == (0,)
+    angles, lock = core.euler_from_quaternion(EMPTY_Q, "zyx", intrinsic=True)
+    assert angles.shape == (0, 3) and lock.shape == (0,) and lock.dtype == bool

@@ -228,15 +228,16 @@ def test_quaternion_from_axis_angle_degrees(axis: np.ndarray, degrees: float) ->
     assert_same_rotation(core.quaternion_from_axis_angle(axis, degrees, degrees=True), expected)
 
 
-def test_axis_angle_degrees_is_float64_times_pi_over_180() -> None:
-    # 180° converts as float64(180·π/180), which lies just below π: the axis is kept.
+def test_axis_angle_degrees_are_reduced_exactly() -> None:
+    # Contract v1.1: 180° is exactly a half turn (w = 0), whose axis follows the
+    # canonical rule; a quarter turn has w = x exactly.
     q = core.quaternion_from_axis_angle(np.array([0.0, 0.0, -1.0]), 180.0, degrees=True)
-    assert q[0] > 0
+    assert q[0] == 0
     axis, angle = core.axis_angle_from_quaternion(q)
-    np.testing.assert_array_equal(axis, [0.0, 0.0, -1.0])
-    assert angle == 180.0 * (math.pi / 180.0)
+    np.testing.assert_array_equal(axis, [0.0, 0.0, 1.0])
+    assert angle == math.pi
     q90 = core.quaternion_from_axis_angle(np.array([1.0, 0.0, 0.0]), 90.0, degrees=True)
-    np.testing.assert_allclose(q90, [math.sqrt(0.5), math.sqrt(0.5), 0, 0], rtol=0, atol=EPS)
+    np.testing.assert_array_equal(q90, [math.sqrt(0.5), math.sqrt(0.5), 0, 0])
 
 
 @given(unit_quaternions())

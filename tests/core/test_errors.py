@@ -106,10 +106,6 @@ def test_not_numbers(value: Any) -> None:
     raises(lambda: core.checked_array(value, (4,), "quaternion"), "quaternion", "number")
 
 
-def test_empty_batch() -> None:
-    raises(lambda: core.checked_array(np.zeros((0, 4)), (4,), "quaternion"), "empty")
-
-
 def test_checked_array_accepts_and_converts() -> None:
     got = core.checked_array([[1, 2, 3, 4]], (4,), "q")
     assert got.dtype == np.float64

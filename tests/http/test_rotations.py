@@ -462,17 +462,15 @@ def test_axis_angle_out_in_zero_to_pi(
     np.testing.assert_allclose(result["axis_angle"]["angle"], angle_out, rtol=0, atol=1e-14)
 
 
-def test_180_degrees_lies_below_pi_and_keeps_its_axis(client: Any) -> None:
-    """float64(180·π/180) is math.pi, below the real π: cos(half) > 0, no flip to +z."""
-    assert math.cos((180 * (math.pi / 180)) / 2) > 0
+def test_180_degrees_is_exactly_a_half_turn(client: Any) -> None:
+    """Contract v1.1: degrees are reduced exactly, so 180° is w = 0 and the axis follows
+    the canonical rule (first non-zero of x, y, z positive): −z becomes +z."""
     rotation = {"type": "axis_angle", "axis": [0, 0, -1], "angle": 180, "degrees": True}
     result = convert(client, rotation)
-    w, x, y, z = result["quaternion"]["wxyz"]
-    assert w > 0
-    assert (x, y, z) == (0, 0, -1)
-    assert result["axis_angle"]["axis"] == [0, 0, -1]
-    assert result["axis_angle"]["angle"] == pytest.approx(math.pi, abs=5e-16)
-    np.testing.assert_allclose(result["rotation_vector"], [0, 0, -math.pi], rtol=0, atol=1e-15)
+    assert result["quaternion"]["wxyz"] == [0, 0, 0, 1]
+    assert result["axis_angle"] == {"axis": [0, 0, 1], "angle": math.pi}
+    assert result["rotation_vector"] == [0, 0, math.pi]
+    assert result["matrix"] == [[-1, 0, 0], [0, -1, 0], [0, 0, 1]]
 
 
 def test_exactly_pi_takes_the_canonical_axis(client: Any) -> None:
@@ -741,10 +739,11 @@ def test_power_at_exactly_pi_keeps_canonical_axis(
     assert_result_matches(result, Rotation.from_rotvec(np.multiply(axis, math.pi / 2)))
 
 
-def test_power_at_180_degrees_keeps_its_axis(client: Any) -> None:
+def test_power_at_180_degrees_takes_the_canonical_axis(client: Any) -> None:
+    # 180° about −z is exactly the half turn about +z (w = 0): half of it is +90° about z.
     rotation = {"type": "axis_angle", "axis": [0, 0, -1], "angle": 180, "degrees": True}
     result = result_of(client, "power", {"rotation": rotation, "exponent": 0.5})
-    assert_result_matches(result, Rotation.from_rotvec([0, 0, -math.pi / 2]))
+    assert_result_matches(result, Rotation.from_rotvec([0, 0, math.pi / 2]))
 
 
 def test_power_passive(client: Any) -> None:

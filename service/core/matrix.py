@@ -1,0 +1,160 @@
+"""Rotation matrices: to and from unit quaternions.
+
+Matrices are active by default (v' = R v); ``passive=True`` reads and writes
+the frame-transformation matrix instead, the transpose. A matrix is accepted
+when it is a rotation to 1e-6 (``max |MᵀM − I|``) or when the caller asks for
+``orthonormalize``; either way it stands for its nearest rotation, the
+orthogonal polar factor, found by SVD (or the matrix itself, where it is
+orthonormal to the last few bits already). A determinant ``<= 0`` is never
+a rotation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .errors import InvalidValueError
+from .kernels import Kernel, kernel
+from .unit import largest_magnitude, norm_of
+
+#: Largest ``max |MᵀM − I|`` of a matrix taken as a rotation without ``orthonormalize``.
+ORTHOGONALITY_TOLERANCE = 1e-6
+#: Up to this ``max |MᵀM − I|`` a matrix is its own polar factor: the SVD would move
+#: it by about as much as its own rounding, and keeps exact matrices from being exact.
+ORTHONORMAL_TO_ROUNDING = 2.0**-50
+
+Matrix = tuple[tuple[Any, Any, Any], tuple[Any, Any, Any], tuple[Any, Any, Any]]
+
+
+def transpose(m: Matrix) -> Matrix:
+    return (
+        (m[0][0], m[1][0], m[2][0]),
+        (m[0][1], m[1][1], m[2][1]),
+        (m[0][2], m[1][2], m[2][2]),
+    )
+
+
+@kernel((4,), out=(3, 3))
+def matrix_from_quaternion(xp: Any, q: tuple[Any, ...], *, passive: bool = False) -> Matrix:
+    """The rotation matrix (active, or its transpose if ``passive``) of a quaternion.
+
+    Written with the squared norm n as divisor, (w² + x² − y² − z²)/n and
+    2(xy − wz)/n, ..., rather than 1 − 2(y² + z²), 2(xy − wz), ...: the same
+    for a unit quaternion, but exact where the components allow it: a quarter
+    turn about z (w = z) gives exactly 0, −1 and 1, where 1 − 2z² is 2.2e-16.
+    """
+    w, x, y, z = q
+    ww, xx, yy, zz = w * w, x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    n = (ww + xx) + (yy + zz)
+    rows = (
+        (((ww + xx) - (yy + zz)) / n, 2 * (xy - wz) / n, 2 * (xz + wy) / n),
+        (2 * (xy + wz) / n, ((ww + yy) - (xx + zz)) / n, 2 * (yz - wx) / n),
+        (2 * (xz - wy) / n, 2 * (yz + wx) / n, ((ww + zz) - (xx + yy)) / n),
+    )
+    return transpose(rows) if passive else rows
+
+
+def _determinant(m: Matrix) -> Any:
+    """det by the rule of Sarrus (no LAPACK call per matrix)."""
+    return (
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    )
+
+
+def _orthogonality_error(xp: Any, m: Matrix) -> Any:
+    """max |MᵀM − I| over the entries."""
+    worst = None
+    for i in range(3):
+        for j in range(i, 3):
+            dot = m[0][i] * m[0][j] + m[1][i] * m[1][j] + m[2][i] * m[2][j]
+            error = xp.abs(dot - (1.0 if i == j else 0.0))
+            worst = error if worst is None else xp.maximum(worst, error)
+    return worst
+
+
+def nearest_rotation(xp: Any, m: Matrix, *, orthonormalize: bool = False) -> Matrix:
+    """The rotation a matrix stands for: its orthogonal polar factor.
+
+    Raises :class:`InvalidValueError` when det(M) <= 0 (a reflection or a
+    singular matrix), or, unless ``orthonormalize``, when ``max |MᵀM − I|``
+    exceeds ``ORTHOGONALITY_TOLERANCE``.
+    """
+    # The sign of det is read off the matrix scaled to entries of order 1, so a
+    # rotation scaled by 1e-200 (accepted with orthonormalize) does not
+    # underflow to det = 0.
+    scale = largest_magnitude(xp, (*m[0], *m[1], *m[2]))
+    divisor = xp.where(scale > 0, scale, 1.0)
+    unit_scale: Matrix = tuple(tuple(entry / divisor for entry in row) for row in m)  # type: ignore[assignment]
+    where = xp.first(_determinant(unit_scale) <= 0)  # inputs are finite: no NaN here
+    if where is not None:
+        raise InvalidValueError(
+            f"determinant is {xp.at(_determinant(m), where):.6g}: a matrix with det <= 0 "
+            "is not a rotation (a reflection or a singular matrix)",
+            where,
+        )
+    # A rotation's largest entry is in [1/√3, 1]: far outside, MᵀM − I is large (and
+    # would overflow at 1e200), so it is only computed for matrices of about unit scale.
+    unit_sized = (scale >= 0.5) & (scale <= 2.0)
+    sized: Matrix = tuple(tuple(xp.where(unit_sized, e, 0.0) for e in row) for row in m)  # type: ignore[assignment]
+    error = xp.where(unit_sized, _orthogonality_error(xp, sized), math.inf)
+    if not orthonormalize:
+        where = xp.first(error > ORTHOGONALITY_TOLERANCE)
+        if where is not None:
+            raise InvalidValueError(
+                f"not a rotation: max |MᵀM − I| is {xp.at(error, where):.3g}, above "
+                f"{ORTHOGONALITY_TOLERANCE:g} (set orthonormalize to use the nearest rotation)",
+                where,
+            )
+    if not xp.any(error > ORTHONORMAL_TO_ROUNDING):
+        return m
+    polar = xp.polar_factor(unit_scale)
+    keep = error <= ORTHONORMAL_TO_ROUNDING
+    return tuple(  # type: ignore[return-value]
+        tuple(xp.where(keep, mine, theirs) for mine, theirs in zip(row, polar_row, strict=True))
+        for row, polar_row in zip(m, polar, strict=True)
+    )
+
+
+def quaternion_from_rotation_matrix(xp: Any, r: Matrix) -> tuple[Any, ...]:
+    """Unit quaternion of a rotation matrix, by Shepperd's method in Markley's form.
+
+    Of the four vectors 4·q_k·q (k = w, x, y, z), each computable from sums and
+    differences of R's entries, take the one whose k-th entry, 4 q_k², is the
+    largest (that entry is 1 + trace or 1 + 2 r_kk − trace): it is at least 1,
+    so no division by a small number happens and the result is accurate to a
+    few ulps at every angle, including π. Normalising it gives q.
+    Shepperd (1978), J. Guidance and Control 1(3); Markley (2008), JGCD 31(2).
+    """
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = r
+    trace = r11 + r22 + r33
+    best_key = trace
+    chosen = (1 + trace, r32 - r23, r13 - r31, r21 - r12)
+    others = (
+        (r11, (r32 - r23, 1 + 2 * r11 - trace, r12 + r21, r13 + r31)),
+        (r22, (r13 - r31, r12 + r21, 1 + 2 * r22 - trace, r23 + r32)),
+        (r33, (r21 - r12, r13 + r31, r23 + r32, 1 + 2 * r33 - trace)),
+    )
+    for key, candidate in others:  # of equal keys the first, as np.argmax
+        better = key > best_key
+        best_key = xp.where(better, key, best_key)
+        chosen = tuple(
+            xp.where(better, new, old) for new, old in zip(candidate, chosen, strict=True)
+        )
+    size = norm_of(xp, chosen)
+    return tuple(part / size for part in chosen)
+
+
+def _from_matrix(
+    xp: Any, m: Matrix, *, orthonormalize: bool = False, passive: bool = False
+) -> tuple[Any, ...]:
+    """Unit quaternion of a matrix (active, or the frame transformation if ``passive``)."""
+    r = nearest_rotation(xp, m, orthonormalize=orthonormalize)
+    return quaternion_from_rotation_matrix(xp, transpose(r) if passive else r)
+
+
+quaternion_from_matrix: Kernel = kernel((3, 3), out=(4,), names=("matrix",))(_from_matrix)
