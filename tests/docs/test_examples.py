@@ -1,4 +1,8 @@
-"""The README's curl examples, run as written against a live server, answer as documented."""
+"""The curl examples of the user docs, run as written against a live server, answer as documented.
+
+An example is a ```sh block holding one curl command, followed at once by a
+```json block with its answer. Every page is searched: README.md and docs/*.md.
+"""
 
 from __future__ import annotations
 
@@ -8,28 +12,42 @@ import shlex
 import shutil
 import subprocess
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import pytest
 
+from tests.docs import pages
 from tests.live_server import running_server
 
-README = Path(__file__).resolve().parent.parent / "README.md"
 DOCUMENTED_BASE = "http://127.0.0.1:8000"
 EXAMPLE = re.compile(r"```sh\n(curl [^`]*?)\n```\n```json\n([^`]*?)\n```")
 
 
-def examples() -> list[tuple[str, str]]:
-    return EXAMPLE.findall(README.read_text(encoding="utf-8"))
+def examples() -> list[tuple[str, str, str]]:
+    """(where, curl command, documented answer) of every example, in page order.
+
+    ``where`` is ``page:line`` of the example's curl command."""
+    found = []
+    for page in pages.user_docs():
+        text = pages.read(page)
+        for match in EXAMPLE.finditer(text):
+            line = text.count("\n", 0, match.start()) + 2
+            found.append((f"{pages.name(page)}:{line}", match.group(1), match.group(2)))
+    return found
 
 
-def test_readme_documents_every_endpoint() -> None:
+def path_of(command: str) -> str:
+    found = re.search(r"127\.0\.0\.1:8000(\S+)", command)
+    assert found is not None, command
+    return found.group(1)
+
+
+def test_every_served_path_has_an_example() -> None:
     from service.app import app
 
-    documented = {re.search(r"127\.0\.0\.1:8000(\S+)", cmd).group(1) for cmd, _ in examples()}  # type: ignore[union-attr]
+    documented = {path_of(command) for _, command, _ in examples()}
     served = set(app.openapi()["paths"])
-    assert served <= documented, f"no README example for {sorted(served - documented)}"
+    assert served <= documented, f"no curl example in the docs for {sorted(served - documented)}"
 
 
 @pytest.fixture(scope="module")
@@ -55,10 +73,14 @@ def close(actual: Any, expected: Any, path: str = "") -> None:
         assert abs(actual - expected) <= 1e-12, (path, actual, expected)
 
 
-@pytest.mark.parametrize(("command", "documented"), examples(), ids=lambda v: v[:60])
-def test_example_answers_as_documented(base_url: str, command: str, documented: str) -> None:
+@pytest.mark.parametrize(
+    ("where", "command", "documented"), examples(), ids=[where for where, _, _ in examples()]
+)
+def test_example_answers_as_documented(
+    base_url: str, where: str, command: str, documented: str
+) -> None:
     curl = shutil.which("curl")
-    assert curl is not None, "curl is needed to run the README's examples"
+    assert curl is not None, "curl is needed to run the docs' examples"
     argv = shlex.split(command.replace("\\\n", " "))
     argv = [curl if arg == "curl" else arg.replace(DOCUMENTED_BASE, base_url) for arg in argv]
     result = subprocess.run(argv, capture_output=True, text=True, timeout=60, check=True)

@@ -1,0 +1,41 @@
+"""The user docs: README.md and every page in docs/, and what the tests read from them."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+README = ROOT / "README.md"
+DOCS = ROOT / "docs"
+
+
+def user_docs() -> list[Path]:
+    """README.md first, then docs/*.md in name order."""
+    return [README, *sorted(DOCS.glob("*.md"))]
+
+
+def name(page: Path) -> str:
+    """The page's path from the repository root, e.g. ``docs/errors.md``."""
+    return page.relative_to(ROOT).as_posix()
+
+
+def read(page: Path) -> str:
+    return page.read_text(encoding="utf-8")
+
+
+FENCE = re.compile(r"^```.*?^```[ \t]*$", re.MULTILINE | re.DOTALL)
+
+
+def without_code(text: str) -> str:
+    """The text with fenced code blocks and inline code spans blanked out."""
+    text = FENCE.sub("", text)
+    return re.sub(r"`[^`\n]*`", "", text)
+
+
+def section(text: str, heading: str) -> str:
+    """The body of the ``## heading`` section: up to the next heading of that level."""
+    marker = f"\n{heading}\n"
+    assert marker in f"\n{text}", f"no section {heading!r}"
+    level = heading.split(" ", 1)[0]
+    return f"\n{text}".split(marker, 1)[1].split(f"\n{level} ", 1)[0]
