@@ -6,7 +6,7 @@ probes must hit real endpoints) and against the image (port, user, variables).
 The Dockerfile and the container check script are linted with hadolint and
 shellcheck (both shipped as binaries by PyPI packages of the test extra); a
 missing linter fails the test. The image itself is built and run by
-deploy/container-check.sh, a separate, slow check (see the README).
+deploy/container-check.sh, a separate, slow check (see docs/deployment.md).
 """
 
 from __future__ import annotations

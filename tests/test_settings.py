@@ -1,10 +1,9 @@
-"""Settings: read from ROTATION_* environment variables, validated, documented in the README."""
+"""Settings: from ROTATION_* environment variables, validated, documented in docs/deployment.md."""
 
 from __future__ import annotations
 
 import re
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
@@ -12,8 +11,9 @@ from pydantic import ValidationError
 
 from service.app import create_app
 from service.settings import Settings, get_settings
+from tests.docs import pages
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+DEPLOYMENT = pages.DOCS / "deployment.md"
 
 
 @pytest.fixture(autouse=True)
@@ -105,10 +105,9 @@ def test_the_app_takes_its_limits_from_the_environment(monkeypatch: pytest.Monke
     assert response.status_code == 413
 
 
-def _readme_settings_table() -> dict[str, str]:
-    """variable -> documented default, from the README's Settings table."""
-    text = README.read_text(encoding="utf-8")
-    section = text.split("\n## Settings\n", 1)[1].split("\n## ", 1)[0]
+def _documented_settings_table() -> dict[str, str]:
+    """variable -> documented default, from the Settings table of docs/deployment.md."""
+    section = pages.section(pages.read(DEPLOYMENT), "## Settings")
     rows: dict[str, str] = {}
     for line in section.splitlines():
         cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
@@ -118,8 +117,8 @@ def _readme_settings_table() -> dict[str, str]:
     return rows
 
 
-def test_the_readme_documents_every_setting_with_its_default() -> None:
-    documented = _readme_settings_table()
+def test_the_docs_document_every_setting_with_its_default() -> None:
+    documented = _documented_settings_table()
     defaults = Settings()
     expected = {}
     for name in Settings.model_fields:

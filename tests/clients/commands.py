@@ -1,6 +1,6 @@
-"""The SDK commands the README gives, as the tests run them (a test checks the README has them).
+"""The SDK commands docs/sdks.md gives, as the tests run them (a test checks the page has them).
 
-The README's commands write into ``build/sdk/`` (ignored by git); the tests
+The page's commands write into ``build/sdk/`` (ignored by git); the tests
 run the same commands with the output in a temporary folder instead.
 """
 

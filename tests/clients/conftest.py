@@ -53,7 +53,7 @@ def expected_warning(block: str) -> bool:
 
 @pytest.fixture(scope="session")
 def python_sdk(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
-    """Generate the Python SDK as the README says, install it, put it on sys.path.
+    """Generate the Python SDK as docs/sdks.md says, install it, put it on sys.path.
 
     Any warning of the generator (a part of the spec it could not model, so a
     missing method or model) fails here, but those the spec means to give
@@ -69,7 +69,7 @@ def python_sdk(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     unexpected = [w for w in generator_warnings(output) if not expected_warning(w)]
     assert not unexpected, f"openapi-python-client could not model parts of the spec:\n{output}"
 
-    # `pip install` of the generated project (the README's step), into a folder of
+    # `pip install` of the generated project (the docs' step), into a folder of
     # its own: its dependencies (httpx, attrs) are the test environment's already.
     site = work / "site"
     tooling.run(

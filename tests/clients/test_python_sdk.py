@@ -355,7 +355,7 @@ def test_async_client(server_url: str) -> None:
     assert asyncio.run(product()).quaternion.wxyz == [0, 0, 0, 1]  # i j = k
 
 
-def test_readme_quickstart_runs(python_sdk: Path, server_url: str) -> None:
+def test_docs_quickstart_runs(python_sdk: Path, server_url: str) -> None:
     result = subprocess.run(
         [sys.executable, str(QUICKSTART)],
         env={**os.environ, "ROTATION_URL": server_url, "PYTHONPATH": str(python_sdk)},

@@ -1,7 +1,7 @@
 """The TypeScript SDK (openapi-typescript types + openapi-fetch) against a live uvicorn.
 
-The types are generated from openapi/openapi.json as the README says; tsc
-(strict) compiles ``typescript/sdk.test.ts`` and the README's quickstart
+The types are generated from openapi/openapi.json as docs/sdks.md says; tsc
+(strict) compiles ``typescript/sdk.test.ts`` and the docs' quickstart
 against them, so a spec that generates unusable types fails here; then
 ``node --test`` runs the checks (every operation, values and typed errors).
 """
@@ -66,7 +66,7 @@ def test_every_operation_through_the_sdk(
     assert "ℹ fail 0" in result.stdout, result.stdout
 
 
-def test_readme_quickstart_runs(build: Path, server_url: str) -> None:
+def test_docs_quickstart_runs(build: Path, server_url: str) -> None:
     result = tooling.run(
         ["node", build / "out" / "quickstart.js"],
         cwd=build,

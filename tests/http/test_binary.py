@@ -394,18 +394,17 @@ def test_large_bodies_through_a_live_server() -> None:
         assert response.json()["errors"][0]["pointer"] == "/rotation/xyzw/123"
 
 
-def test_the_readme_examples_run_as_written(tmp_path: Path) -> None:
-    """The README's binary section: its shell example and its Python one, against a live server."""
+def test_the_docs_examples_run_as_written(tmp_path: Path) -> None:
+    """docs/binary.md: its shell example and its Python one, against a live server."""
     import re
     import subprocess
     import sys
 
     from tests.live_server import running_server
 
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
-    section = readme.split("## Large batches in binary", 1)[1].split("\n## ", 1)[0]
-    shell = re.search(r"```sh\n(.*?)```", section, re.DOTALL)
-    python = re.search(r"```python\n(.*?)```", section, re.DOTALL)
+    page = (Path(__file__).resolve().parents[2] / "docs" / "binary.md").read_text(encoding="utf-8")
+    shell = re.search(r"```sh\n(.*?)```", page, re.DOTALL)
+    python = re.search(r"```python\n(.*?)```", page, re.DOTALL)
     assert shell is not None and python is not None
     with running_server() as base:
         script = shell.group(1).replace("http://127.0.0.1:8000", base)
@@ -421,7 +420,7 @@ def test_the_readme_examples_run_as_written(tmp_path: Path) -> None:
         assert done.stdout.strip() == "(1000000, 3)"
         code = python.group(1).replace("http://127.0.0.1:8000", base)
         namespace: dict[str, Any] = {}
-        exec(compile(code, "README.md", "exec"), namespace)
+        exec(compile(code, "docs/binary.md", "exec"), namespace)
         rotated, vectors = namespace["rotated"], namespace["vectors"]
         assert rotated.shape == vectors.shape
         # wxyz (0.5, 0.5, 0.5, 0.5): a third of a turn about (1, 1, 1), x -> y -> z -> x.

@@ -1,4 +1,4 @@
-"""The README's SDK and docs sections show what the tests run, so they cannot rot."""
+"""docs/sdks.md shows what the tests run, so it cannot rot."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 
 from tests.clients import commands, tooling
 
-README = (tooling.ROOT / "README.md").read_text(encoding="utf-8")
+SDKS = (tooling.ROOT / "docs" / "sdks.md").read_text(encoding="utf-8")
 HERE = Path(__file__).parent
 
 
@@ -16,9 +16,9 @@ HERE = Path(__file__).parent
     ("language", "snippet"),
     [("python", HERE / "python" / "quickstart.py"), ("ts", HERE / "typescript" / "quickstart.ts")],
 )
-def test_readme_snippet_is_the_tested_file(language: str, snippet: Path) -> None:
+def test_docs_snippet_is_the_tested_file(language: str, snippet: Path) -> None:
     block = f"```{language}\n{snippet.read_text(encoding='utf-8')}```\n"
-    assert block in README, f"README's {language} snippet differs from {snippet.name}"
+    assert block in SDKS, f"docs/sdks.md's {language} snippet differs from {snippet.name}"
 
 
 @pytest.mark.parametrize(
@@ -31,8 +31,8 @@ def test_readme_snippet_is_the_tested_file(language: str, snippet: Path) -> None
     ],
     ids=commands.shell,
 )
-def test_readme_gives_the_tested_command(command: list[str]) -> None:
-    assert commands.shell(command) in README
+def test_docs_give_the_tested_command(command: list[str]) -> None:
+    assert commands.shell(command) in SDKS
 
 
 def test_typescript_install_pins_what_the_tests_use() -> None:
@@ -43,5 +43,6 @@ def test_typescript_install_pins_what_the_tests_use() -> None:
 
 
 def test_readme_links_the_docs_screenshot() -> None:
-    assert "(docs/swagger-ui.png)" in README
+    readme = (tooling.ROOT / "README.md").read_text(encoding="utf-8")
+    assert "(docs/swagger-ui.png)" in readme
     assert (tooling.ROOT / "docs" / "swagger-ui.png").is_file()
