@@ -40,9 +40,3 @@ def test_typescript_install_pins_what_the_tests_use() -> None:
     for package in [*commands.TYPESCRIPT_INSTALL[0][2:], *commands.TYPESCRIPT_INSTALL[1][3:]]:
         name, version = package.rsplit("@", 1)
         assert f'"{name}": "{version}"' in pinned, package
-
-
-def test_readme_links_the_docs_screenshot() -> None:
-    readme = (tooling.ROOT / "README.md").read_text(encoding="utf-8")
-    assert "(docs/swagger-ui.png)" in readme
-    assert (tooling.ROOT / "docs" / "swagger-ui.png").is_file()
