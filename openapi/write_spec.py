@@ -19,7 +19,7 @@ def render(spec: dict[str, Any]) -> str:
 
 def current_spec() -> dict[str, Any]:
     from service.app import create_app
-    from service.settings import Settings
+    from service.runtime.settings import Settings
 
     # Default settings, whatever this shell's environment says: the spec is the same for all.
     spec: dict[str, Any] = create_app(Settings()).openapi()

@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-from fastapi import FastAPI, Request
+from fastapi import FastAPI
 from starlette.middleware.cors import CORSMiddleware
 
-from . import _blas  # noqa: F401  (first: before numpy is imported)
-from .api_docs import build_openapi
-from .docs import install_docs
-from .errors import PROBLEM_MEDIA_TYPE, ProblemError, install_error_handlers
-from .logging_json import AccessLogMiddleware
-from .readiness import readiness
-from .routes import quaternions, rotations
-from .schemas.health import Health, Ready
-from .settings import Settings, get_settings
+from .api import health
+from .api.docs_pages import install_docs
+from .api.endpoint import Limits, router
+from .api.errors import install_error_handlers
+from .api.openapi import build_openapi
+from .api.operations import quaternions, rotations
+from .runtime import blas  # noqa: F401  (first: before numpy is imported)
+from .runtime.logging_json import AccessLogMiddleware
+from .runtime.readiness import readiness
+from .runtime.settings import Settings, get_settings
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -21,10 +22,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # an SDK expects; the path is simply not found (problem+json 404).
     application = FastAPI(
         title="Rotation service",
-        version="1.0.0",
+        version="1.1.0",
         redirect_slashes=False,
         lifespan=readiness,
-        # /docs and /redoc from local assets (service.docs), not FastAPI's CDN pages.
+        # /docs and /redoc from local assets (service.api.docs_pages), not FastAPI's CDN pages.
         docs_url=None,
         redoc_url=None,
         # Operation ids name SDK functions: `health`, not FastAPI's `health_health_get`.
@@ -32,44 +33,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     settings = settings or get_settings()
     application.state.settings = settings
+    application.state.limits = Limits(
+        max_batch=settings.max_batch,
+        max_body_bytes=settings.max_body_bytes,
+        body_timeout=settings.body_timeout,
+    )
     application.state.ready = False
     install_error_handlers(application)
     install_docs(application)
-    application.include_router(rotations.router)
-    application.include_router(quaternions.router)
-
-    @application.get(
-        "/health",
-        tags=["health"],
-        summary="Liveness",
-        description='Answers {"status": "ok"} while the process serves requests.',
-        response_model=Health,
-    )
-    async def health() -> Health:
-        return Health(status="ok")
-
-    @application.get(
-        "/ready",
-        tags=["health"],
-        summary="Readiness",
-        description='Answers {"status": "ready"} once the app has started and its startup '
-        "self-test (one rotation conversion, checked) has passed; 503 (problem+json) before "
-        "that and once shutdown has begun. For load balancers and readiness probes; "
-        "`/health` is the liveness probe.",
-        response_model=Ready,
-        responses={
-            503: {
-                "description": "Starting or stopping: send no traffic yet.",
-                "content": {
-                    PROBLEM_MEDIA_TYPE: {"schema": {"$ref": "#/components/schemas/Problem"}}
-                },
-            }
-        },
-    )
-    async def ready(request: Request) -> Ready:
-        if not request.app.state.ready:
-            raise ProblemError(503, "the service is starting or stopping", title="Not ready")
-        return Ready(status="ready")
+    application.include_router(router(rotations.PREFIX, "rotations", rotations.OPERATIONS))
+    application.include_router(router(quaternions.PREFIX, "quaternions", quaternions.OPERATIONS))
+    operations = (*rotations.OPERATIONS, *quaternions.OPERATIONS)
+    application.include_router(health.router)
 
     # Middleware added last runs first: the access log sees every answer, CORS ones too.
     if settings.cors_origins:
@@ -83,7 +58,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if settings.access_log:
         application.add_middleware(AccessLogMiddleware)
 
-    application.openapi = lambda: build_openapi(application)  # type: ignore[method-assign]
+    application.openapi = lambda: build_openapi(application, operations)  # type: ignore[method-assign]
     return application
 
 

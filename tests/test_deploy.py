@@ -24,7 +24,7 @@ from fastapi.testclient import TestClient
 from kubernetes_validate import utils as kubernetes_validate
 
 from service.app import create_app
-from service.settings import Settings
+from service.runtime.settings import Settings
 
 ROOT = Path(__file__).resolve().parent.parent
 MANIFEST = ROOT / "deploy" / "kubernetes.yaml"

@@ -1,4 +1,4 @@
-"""Large JSON batches parsed apart (service.json_arrays) change speed, never outcomes.
+"""Large JSON batches parsed apart (service.wire.json_arrays) change speed, never outcomes.
 
 For any body, the fast path either declines (None) or gives exactly the
 model's own result: the same values, bit for bit, in every field. Wherever
@@ -19,11 +19,11 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pydantic import BaseModel, ValidationError
 
-from service import json_arrays
-from service.json_arrays import validate_with_arrays
-from service.routes.common import batch_fields
-from service.schemas import quaternions as qs
-from service.schemas import rotations as rs
+from service.api.schemas import quaternions as qs
+from service.api.schemas import rotations as rs
+from service.api.validation import batch_fields
+from service.wire import json_arrays
+from service.wire.json_arrays import validate_with_arrays
 
 
 @pytest.fixture(autouse=True, params=[1, 13, json_arrays.PIECE_BYTES], ids=["1", "13", "default"])

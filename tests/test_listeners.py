@@ -22,8 +22,8 @@ from pathlib import Path
 
 import pytest
 
-from service.listeners import ReusePortListener, balances_connections, reserve
-from service.logging_json import uvicorn_log_config
+from service.runtime.listeners import ReusePortListener, balances_connections, reserve
+from service.runtime.logging_json import uvicorn_log_config
 from tests.live_server import free_port, kill_process_group, start_service, wait_ready
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -91,8 +91,8 @@ def test_a_worker_that_cannot_bind_exits_with_the_startup_failure_code() -> None
         taken.listen()
         port = taken.getsockname()[1]
         unpickle = (
-            "import pickle; from service.listeners import ReusePortListener;"
-            "from service.logging_json import uvicorn_log_config;"
+            "import pickle; from service.runtime.listeners import ReusePortListener;"
+            "from service.runtime.logging_json import uvicorn_log_config;"
             f"pickle.loads(pickle.dumps(ReusePortListener('127.0.0.1', {port},"
             " uvicorn_log_config('info'))))"
         )
@@ -232,8 +232,8 @@ async def failing_app(scope: dict[str, object], receive: object, send: object) -
 def test_the_supervisor_exits_with_the_startup_failure_code_when_a_worker_fails() -> None:
     # uvicorn's own supervisor stops then, but exits 0: an orchestrator would not know.
     serve = (
-        "import uvicorn; from service.__main__ import serve_balanced;"
-        "from service.logging_json import uvicorn_log_config;"
+        "import uvicorn; from service.runtime.serve import serve_balanced;"
+        "from service.runtime.logging_json import uvicorn_log_config;"
         "log = uvicorn_log_config('info');"
         "serve_balanced(uvicorn.Config('tests.test_listeners:failing_app', host='127.0.0.1',"
         " port=0, workers=2, log_config=log), log)"

@@ -23,15 +23,15 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 
-from service import readiness
 from service.app import create_app
-from service.logging_json import (
+from service.runtime import readiness
+from service.runtime.logging_json import (
     ACCESS_LOGGER,
     AccessLogMiddleware,
     BackgroundStreamHandler,
     JsonFormatter,
 )
-from service.settings import Settings
+from service.runtime.settings import Settings
 from tests.live_server import free_port, kill_process_group, start_service, wait_ready
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from pydantic import ValidationError
 
 from service.app import create_app
-from service.settings import Settings, get_settings
+from service.runtime.settings import Settings, get_settings
 from tests.docs import pages
 
 DEPLOYMENT = pages.DOCS / "deployment.md"

@@ -81,8 +81,9 @@ def _from_euler(
     return q
 
 
-#: One kernel per number of angles (the item shape of ``angles``).
-_FROM_EULER: dict[int, Kernel] = {k: kernel((k,), out=(4,))(_from_euler) for k in (1, 2, 3)}
+#: Euler angles to unit quaternions: one kernel per number of angles (their item
+#: shape), with options ``sequence`` (parsed), ``intrinsic`` and ``degrees``.
+FROM_EULER: dict[int, Kernel] = {k: kernel((k,), out=(4,))(_from_euler) for k in (1, 2, 3)}
 
 
 def quaternion_from_euler(
@@ -91,7 +92,7 @@ def quaternion_from_euler(
     """Unit quaternion of an Euler sequence; ``angles`` is (k,) or (N, k), k = len(sequence)."""
     seq = parse_sequence(sequence)
     checked = checked_array(angles, (len(seq),), f"angles of sequence {sequence!r}")
-    result: FloatArray = _FROM_EULER[len(seq)](
+    result: FloatArray = FROM_EULER[len(seq)](
         checked, sequence=seq, intrinsic=intrinsic, degrees=degrees
     )
     return result
@@ -102,7 +103,7 @@ def quaternion_from_euler_one(
 ) -> tuple[float, ...]:
     """:func:`quaternion_from_euler` of one list of angles (checked: one per letter, finite)."""
     seq = parse_sequence(sequence)
-    result: tuple[float, ...] = _FROM_EULER[len(seq)].one(
+    result: tuple[float, ...] = FROM_EULER[len(seq)].one(
         angles, sequence=seq, intrinsic=intrinsic, degrees=degrees
     )
     return result
@@ -164,7 +165,9 @@ def _to_euler(
     return (first, middle, last), gimbal_lock
 
 
-_TO_EULER = kernel((4,), out=[(3,), ()])(_to_euler)
+#: Unit quaternions to (angles, gimbal_lock) of a 3-letter sequence (parsed, for output),
+#: with options ``sequence``, ``intrinsic`` and ``degrees``.
+TO_EULER = kernel((4,), out=[(3,), ()])(_to_euler)
 
 
 def euler_from_quaternion(
@@ -172,7 +175,7 @@ def euler_from_quaternion(
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
     """(angles (..., 3), gimbal_lock (...)) of a unit quaternion for a 3-letter sequence."""
     seq = parse_sequence(sequence, for_output=True)
-    angles, lock = _TO_EULER(q, sequence=seq, intrinsic=intrinsic, degrees=degrees)
+    angles, lock = TO_EULER(q, sequence=seq, intrinsic=intrinsic, degrees=degrees)
     return angles, lock.astype(bool)
 
 
@@ -181,5 +184,5 @@ def euler_from_quaternion_one(
 ) -> tuple[tuple[float, float, float], bool]:
     """:func:`euler_from_quaternion` of one unit quaternion."""
     seq = parse_sequence(sequence, for_output=True)
-    angles, lock = _TO_EULER.one(q, sequence=seq, intrinsic=intrinsic, degrees=degrees)
+    angles, lock = TO_EULER.one(q, sequence=seq, intrinsic=intrinsic, degrees=degrees)
     return angles, bool(lock)

@@ -7,7 +7,7 @@ from collections.abc import Callable
 import pytest
 
 from service.app import create_app
-from service.settings import Settings
+from service.runtime.settings import Settings
 from tests.http import CheckedClient
 
 DEFAULT_MAX_BATCH = 1_000_000

@@ -21,7 +21,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from service.app import create_app
-from service.settings import Settings
+from service.runtime.settings import Settings
 
 APPLY = "/v1/rotations/apply"
 NPY = "application/x-npy"
@@ -312,12 +312,23 @@ def test_object_arrays_are_422_and_never_unpickled(app_client: TestClient, tmp_p
         (np.ones((2, 3, 3)), "/vectors"),
         (np.ones(4), "/vectors"),
         (np.ones(()), "/vectors"),
-        (np.ones((0, 3)), "/vectors"),
     ],
-    ids=["N×4", "N×3×3", "4", "scalar", "empty"],
+    ids=["N×4", "N×3×3", "4", "scalar"],
 )
 def test_wrong_shapes_are_422(app_client: TestClient, array: np.ndarray, pointer: str) -> None:
-    problem(post_npy(app_client, npy_bytes(array)), 422, pointer)
+    body = problem(post_npy(app_client, npy_bytes(array)), 422, pointer)
+    assert len(body["errors"]) == 1
+    assert body["errors"][0]["detail"].startswith(
+        "expected 3 numbers [x, y, z] or a batch of N × 3, got "
+    )
+
+
+def test_an_empty_batch_is_a_batch(app_client: TestClient) -> None:
+    # Contract v1.1: N = 0 answers N = 0, as .npy and as JSON.
+    rotated = answer(post_npy(app_client, npy_bytes(np.ones((0, 3))), accept=NPY))
+    assert rotated.shape == (0, 3)
+    response = post_npy(app_client, npy_bytes(np.ones((0, 3))))
+    assert response.status_code == 200 and response.json() == {"vectors": []}
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
@@ -334,7 +345,7 @@ def test_the_header_is_validated_like_the_json_request(app_client: TestClient) -
     problem(post_npy(app_client, body, None), 422, "/rotation")
     problem(post_npy(app_client, body, ""), 422, "/rotation")
     problem(post_npy(app_client, body, {"rotation": {**ROTATION, "axis": [0, 0]}}), 422,
-            "/rotation/axis/2")  # fmt: skip
+            "/rotation/axis")  # fmt: skip
     problem(post_npy(app_client, body, {**FIELDS, "convension": "passive"}), 422, "/convension")
     problem(post_npy(app_client, body, {**FIELDS, "convention": None}), 422, "/convention")
     problem(post_npy(app_client, body, {"rotation": {**ROTATION, "axis": [0, 0, 0]}}), 422,

@@ -320,7 +320,7 @@ def test_unknown_top_level_field(client: Any, path: str) -> None:
         ("/v1/rotations/convert",
          {"rotation": {"type": "euler", "sequence": "z", "angles": [1], "intrinsic": True,
                        "convention": "active"}}, "/rotation/convention"),
-        ("/v1/rotations/convert", {"rotation": {**Q, "xyzw": [0, 0, 0, 1]}}, "/rotation"),
+        ("/v1/rotations/convert", {"rotation": {**Q, "xyzw": [0, 0, 0, 1]}}, "/rotation/xyzw"),
         ("/v1/rotations/convert", {"rotation": Q, "exponent": 2}, "/exponent"),
         ("/v1/rotations/convert", {"rotation": Q, "intrinsic": True}, "/intrinsic"),
         ("/v1/rotations/convert", {"rotation": Q, "order": "wxyz"}, "/order"),
@@ -463,57 +463,91 @@ def test_missing_output_euler_sequence(client: Any) -> None:
 # --- 422: shapes and types -----------------------------------------------------------------------
 
 
+WXYZ = "expected 4 numbers [w, x, y, z] or a batch of N × 4, got "
+XYZW = "expected 4 numbers [x, y, z, w] or a batch of N × 4, got "
+MATRIX3 = "expected 3 rows of 3 numbers or a batch of N × 3 × 3, got "
+VECTOR3 = "expected 3 numbers [x, y, z] or a batch of N × 3, got "
+NUMBERS = "expected a number or a batch of N numbers, got "
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "pointer", "detail"),
+    [
+        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [1, 0, 0]}}, "/rotation/wxyz",
+         WXYZ + "3 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [1, 0, 0, 0, 0]}}, "/rotation/wxyz",
+         WXYZ + "5 numbers"),
+        ("/v1/rotations/convert", {"rotation": {"type": "quaternion", "xyzw": [1]}},
+         "/rotation/xyzw", XYZW + "1 number"),
+        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [[1, 0, 0, 0], [1, 0, 0]]}},
+         "/rotation/wxyz", WXYZ + "a batch whose item 1 is 3 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [[[1, 0, 0, 0]]]}},
+         "/rotation/wxyz", WXYZ + "a 1 × 1 × 4 array"),
+        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": {}}}, "/rotation/wxyz",
+         WXYZ + "an object"),
+        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": 1}}, "/rotation/wxyz",
+         WXYZ + "a number"),
+        ("/v1/rotations/convert", {"rotation": {**MATRIX, "matrix": [[1, 0, 0], [0, 1, 0]]}},
+         "/rotation/matrix", MATRIX3 + "a 2 × 3 array"),
+        ("/v1/rotations/convert",
+         {"rotation": {**MATRIX, "matrix": [[1, 0, 0], [0, 1], [0, 0, 1]]}},
+         "/rotation/matrix", MATRIX3 + "a list of 3 whose item 1 is 2 numbers"),
+        ("/v1/rotations/convert",
+         {"rotation": {**MATRIX, "matrix": [MATRIX["matrix"], [[1, 0, 0], [0, 1, 0]]]}},
+         "/rotation/matrix", MATRIX3 + "a batch whose item 1 is a 2 × 3 array"),
+        ("/v1/rotations/convert", {"rotation": {**MATRIX, "matrix": [1, 0, 0]}},
+         "/rotation/matrix", MATRIX3 + "3 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**AXIS_ANGLE, "axis": [0, 1]}},
+         "/rotation/axis", VECTOR3 + "2 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**AXIS_ANGLE, "angle": [1, [2]]}},
+         "/rotation/angle", NUMBERS + "a list of 2 whose item 1 is 1 number"),
+        ("/v1/rotations/convert", {"rotation": {**AXIS_ANGLE, "angle": [[1]]}},
+         "/rotation/angle", NUMBERS + "a 1 × 1 array"),
+        ("/v1/rotations/convert", {"rotation": {**VECTOR, "vector": [0, 0, 1, 0]}},
+         "/rotation/vector", VECTOR3 + "4 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**EULER, "angles": [1, 2]}}, "/rotation/angles",
+         "expected 3 angles (one per letter of 'zyx') or a batch of N × 3, got 2 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**EULER, "sequence": "z", "angles": [1, 2, 3]}},
+         "/rotation/angles",
+         "expected 1 angles (one per letter of 'z') or a batch of N × 1, got 3 numbers"),
+        ("/v1/rotations/convert", {"rotation": {**EULER, "angles": [[1, 2, 3], [1, 2]]}},
+         "/rotation/angles",
+         "expected one angle per letter or a batch of N × k, got a batch of items of different "
+         "lengths"),
+        ("/v1/rotations/apply", {"rotation": Q, "vectors": [1, 2]}, "/vectors",
+         VECTOR3 + "2 numbers"),
+        ("/v1/rotations/apply", {"rotation": Q, "vectors": [[1, 2, 3], [1, 2, 3, 4]]},
+         "/vectors", VECTOR3 + "a batch whose item 1 is 4 numbers"),
+        ("/v1/quaternions/multiply", {"factors": [{"wxyz": [1, 2, 3]}]}, "/factors/0/wxyz",
+         WXYZ + "3 numbers"),
+        ("/v1/quaternions/norm", {"quaternion": {"xyzw": [1, 2, 3, 4, 5]}}, "/quaternion/xyzw",
+         XYZW + "5 numbers"),
+    ],
+)  # fmt: skip
+def test_a_wrong_array_is_one_error_at_its_pointer(
+    client: Any, path: str, body: dict[str, Any], pointer: str, detail: str
+) -> None:
+    """Contract v1.1: an array of the wrong length or depth is ONE error at the array's own
+    pointer, saying what was expected and what came."""
+    response = client.post(path, json=body)
+    assert response.status_code == 422, response.text
+    errors = response.json()["errors"]
+    assert errors == [{"pointer": pointer, "detail": detail}], errors
+
+
 @pytest.mark.parametrize(
     ("path", "body", "pointer"),
     [
-        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [1, 0, 0]}}, "/rotation/wxyz"),
-        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [1, 0, 0, 0, 0]}}, "/rotation/wxyz"),
-        ("/v1/rotations/convert", {"rotation": {"type": "quaternion", "xyzw": [1]}},
-         "/rotation/xyzw"),
-        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [[1, 0, 0, 0], [1, 0, 0]]}},
-         "/rotation/wxyz/1"),
-        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": [[[1, 0, 0, 0]]]}},
-         "/rotation/wxyz/0"),
-        ("/v1/rotations/convert", {"rotation": {**Q, "wxyz": []}}, "/rotation/wxyz"),
-        ("/v1/rotations/convert", {"rotation": {**MATRIX, "matrix": [[1, 0, 0], [0, 1, 0]]}},
-         "/rotation/matrix"),
-        ("/v1/rotations/convert",
-         {"rotation": {**MATRIX, "matrix": [[1, 0, 0], [0, 1], [0, 0, 1]]}},
-         "/rotation/matrix/1"),
-        ("/v1/rotations/convert",
-         {"rotation": {**MATRIX, "matrix": [MATRIX["matrix"], [[1, 0, 0], [0, 1, 0]]]}},
-         "/rotation/matrix/1"),
-        ("/v1/rotations/convert", {"rotation": {**MATRIX, "matrix": [1, 0, 0]}},
-         "/rotation/matrix"),
-        ("/v1/rotations/convert", {"rotation": {**AXIS_ANGLE, "axis": [0, 1]}},
-         "/rotation/axis"),
-        ("/v1/rotations/convert", {"rotation": {**AXIS_ANGLE, "angle": [1, [2]]}},
-         "/rotation/angle"),
-        ("/v1/rotations/convert", {"rotation": {**AXIS_ANGLE, "angle": []}}, "/rotation/angle"),
-        ("/v1/rotations/convert", {"rotation": {**VECTOR, "vector": [0, 0, 1, 0]}},
-         "/rotation/vector"),
-        ("/v1/rotations/convert", {"rotation": {**EULER, "angles": [1, 2]}}, "/rotation/angles"),
-        ("/v1/rotations/convert", {"rotation": {**EULER, "sequence": "z", "angles": [1, 2, 3]}},
-         "/rotation/angles"),
-        ("/v1/rotations/convert", {"rotation": {**EULER, "angles": [[1, 2, 3], [1, 2]]}},
-         "/rotation/angles"),
-        ("/v1/rotations/convert", {"rotation": {**EULER, "angles": []}}, "/rotation/angles"),
-        ("/v1/rotations/apply", {"rotation": Q, "vectors": [1, 2]}, "/vectors"),
-        ("/v1/rotations/apply", {"rotation": Q, "vectors": [[1, 2, 3], [1, 2, 3, 4]]},
-         "/vectors/1"),
-        ("/v1/rotations/apply", {"rotation": Q, "vectors": []}, "/vectors"),
         ("/v1/rotations/compose", {"rotations": []}, "/rotations"),
         ("/v1/quaternions/multiply", {"factors": []}, "/factors"),
         ("/v1/quaternions/add", {"terms": []}, "/terms"),
-        ("/v1/quaternions/multiply", {"factors": [{"wxyz": [1, 2, 3]}]}, "/factors/0/wxyz"),
-        ("/v1/quaternions/norm", {"quaternion": {"xyzw": [1, 2, 3, 4, 5]}}, "/quaternion/xyzw"),
-        ("/v1/quaternions/norm", {"quaternion": {"wxyz": []}}, "/quaternion/wxyz"),
     ],
-)  # fmt: skip
-def test_wrong_shapes(client: Any, path: str, body: dict[str, Any], pointer: str) -> None:
-    """The pointer names the array of the wrong size, or a place inside it."""
+)
+def test_lists_of_objects_need_an_item(
+    client: Any, path: str, body: dict[str, Any], pointer: str
+) -> None:
     found = expect_422(client, path, body)
-    assert any(p == pointer or p.startswith(pointer + "/") for p in found), found
+    assert found == [pointer], found
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,7 @@ from typing import Any
 import pytest
 
 from service.app import create_app
-from service.settings import Settings
+from service.runtime.settings import Settings
 from tests.http import CheckedClient, ok, problem
 from tests.http.conftest import (
     DEFAULT_MAX_BATCH,

@@ -5,14 +5,17 @@ These quaternions are never normalised: [w, x, y, z] is w + xi + yj + zk.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
-from pydantic import ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, ValidationError, model_validator
 from pydantic.config import JsonDict
 
+from ..representations.quaternion import WXYZ, XYZW, one_order
+from .arrays import ItemArray
 from .base import Omittable, ResponseModel, StrictModel
-from .rotations import Quat4OrBatch, Quat4Out, QuaternionOrder
+from .rotations import QuaternionOrder
 
+NORMS = ItemArray("Norm", (), "a number", "A norm |q|.")
 OrderField = Annotated[
     QuaternionOrder,
     Field(
@@ -25,22 +28,25 @@ OrderField = Annotated[
 class QuaternionValue(StrictModel):
     """A quaternion (or N of them): exactly one of the keys."""
 
-    wxyz: Omittable[Quat4OrBatch] = Field(
+    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
         None,
         description="[w, x, y, z] (scalar first), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[1, 2, 3, 4]],
     )
-    xyzw: Omittable[Quat4OrBatch] = Field(
+    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
         None,
         description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[2, 3, 4, 1]],
     )
 
-    @model_validator(mode="after")
-    def _exactly_one_order(self) -> QuaternionValue:
-        if (self.wxyz is None) == (self.xyzw is None):
-            raise ValueError("give exactly one of wxyz or xyzw")
-        return self
+    @model_validator(mode="wrap")
+    @classmethod
+    def _exactly_one_order(cls, data: Any, handler: Any) -> Any:
+        try:
+            validated = handler(data)
+        except ValidationError as error:
+            return one_order(data, None, error, cls.__name__)
+        return one_order(data, validated, None, cls.__name__)
 
     # "Exactly one of the keys" in the schema's terms.
     model_config = ConfigDict(
@@ -131,10 +137,10 @@ class QuaternionValueOut(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
 
-    wxyz: Omittable[Quat4Out | list[Quat4Out]] = Field(
+    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[0, 0, 0, 1]]
     )
-    xyzw: Omittable[Quat4Out | list[Quat4Out]] = Field(
+    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
         None, description="[x, y, z, w], or N.", examples=[[0, 0, 1, 0]]
     )
 
@@ -150,4 +156,4 @@ class QuaternionResponse(ResponseModel):
 class NormResponse(ResponseModel):
     """The norm (batched iff the input was)."""
 
-    norm: float | list[float] = Field(description="|q|, or N of them.", examples=[5.0])
+    norm: Annotated[Any, NORMS] = Field(description="|q|, or N of them.", examples=[5.0])

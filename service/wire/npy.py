@@ -22,8 +22,8 @@ import re
 
 import numpy as np
 
-from .core import InvalidValueError
-from .core.arrays import FloatArray
+from ..core import InvalidValueError
+from ..core.arrays import FloatArray
 
 MEDIA_TYPE = "application/x-npy"
 #: What generic and generated clients send for binary data; taken as .npy too.

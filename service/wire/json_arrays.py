@@ -45,8 +45,8 @@ import numpy as np
 import orjson
 from pydantic import BaseModel, ValidationError
 
-from .core.arrays import FloatArray
-from .json_checks import has_long_number, may_break_rules
+from ..core.arrays import FloatArray
+from .json_rules import has_long_number, may_break_rules
 
 Model = TypeVar("Model", bound=BaseModel)
 
@@ -62,21 +62,20 @@ _NUMPY = orjson.OPT_SERIALIZE_NUMPY
 
 @dataclass(frozen=True)
 class ArrayField:
-    """A batchable numeric member: its key path and the shape of one item.
-
-    ``item_shape`` entries of None stand for "any length >= 1" (Euler angle lists).
-    """
+    """A batchable numeric member: its key path, and how deep lists nest in one item
+    (0 for a number, 1 for a vector, 2 for a matrix). Item lengths are the model's to
+    check: the placeholder that stands for the batch has the parsed item shape."""
 
     path: tuple[str, ...]
-    item_shape: tuple[int | None, ...]
+    depth: int
 
     def end_pattern(self) -> re.Pattern[bytes]:
         """Where a clean batch ends: the first run of one ``]`` more than an item closes."""
-        return re.compile(rb"\]" + rb"[ \t\n\r]*\]" * len(self.item_shape))
+        return re.compile(rb"\]" + rb"[ \t\n\r]*\]" * self.depth)
 
     def separator_pattern(self) -> re.Pattern[bytes]:
         """A comma between two items: after as many ``]`` as an item closes."""
-        closing = rb"\][ \t\n\r]*" * len(self.item_shape)
+        closing = rb"\][ \t\n\r]*" * self.depth
         return re.compile(closing + b",")
 
 
@@ -138,7 +137,7 @@ def _piece_array(piece: bytes, field: ArrayField) -> FloatArray | None:
     except orjson.JSONDecodeError:
         return None
     try:
-        array = _to_array(values, field.item_shape)
+        array = _to_array(values, field.depth)
     except (ValueError, TypeError, OverflowError):
         return None  # ragged, or not numbers
     if array is None or not np.isfinite(array).all():
@@ -146,25 +145,32 @@ def _piece_array(piece: bytes, field: ArrayField) -> FloatArray | None:
     return array
 
 
-def _to_array(values: Any, item_shape: tuple[int | None, ...]) -> FloatArray | None:
+def _to_array(values: Any, depth: int) -> FloatArray | None:
     """float64 ``(N, *item)`` of parsed JSON holding numbers (and lists) only, or None."""
     if not isinstance(values, list) or not values:
         return None
-    length = item_shape[0] if len(item_shape) == 1 else None
-    if length is not None:
-        # Rows of one fixed length: lengths checked, then one pass over the numbers,
-        # twice as fast as np.array's shape and type discovery.
-        if set(map(len, values)) != {length}:
+    if depth == 1:
+        # Rows of one length: lengths checked, then one pass over the numbers, twice as
+        # fast as np.array's shape and type discovery.
+        try:
+            lengths = set(map(len, values))
+        except TypeError:
+            return None  # a number where a row belongs
+        if len(lengths) != 1 or 0 in lengths:
             return None
-        flat = chain.from_iterable(values)
-        array = np.fromiter(flat, dtype=np.float64, count=len(values) * length)
-        return array.reshape(len(values), length)
+        (length,) = lengths
+        try:
+            flat = np.fromiter(
+                chain.from_iterable(values), dtype=np.float64, count=len(values) * length
+            )
+        except (TypeError, ValueError, OverflowError):
+            return None  # a list, null or an integer beyond float64 among the numbers
+        return flat.reshape(len(values), length)
     array = np.array(values)
-    if array.dtype not in (np.float64, np.int64) or array.ndim != 1 + len(item_shape):
+    if array.dtype not in (np.float64, np.int64) or array.ndim != 1 + depth:
         return None  # null, objects, integers beyond 64 bits, deeper nesting
-    for size, expected in zip(array.shape[1:], item_shape, strict=True):
-        if size != expected if expected is not None else size == 0:
-            return None
+    if 0 in array.shape:
+        return None
     return array.astype(np.float64, copy=False)
 
 
@@ -233,7 +239,7 @@ def _find_batches(
             if path in seen:
                 return None  # a duplicate: which one counts is the model's business
             seen.add(path)
-            if punctuation == b"[" and _opens_batch(body, start, len(field.item_shape) + 1):
+            if punctuation == b"[" and _opens_batch(body, start, field.depth + 1):
                 end = field.end_pattern().search(body, start)
                 if end is None:
                     return None

@@ -1,0 +1,174 @@
+"""One shape for every endpoint: a validated request in, a core call, an answer out.
+
+An endpoint is an :class:`Operation`: its path and documentation, its
+request and response models, and ``run(request, batches)``, which maps the
+validated request to the answer's content (dicts of numbers, tuples and
+numpy arrays). :func:`router` turns operations into routes; the exchange
+around ``run`` is the same for all (:func:`handle`):
+
+1. the media type must be JSON, or ``.npy`` where the operation takes one
+   (415 otherwise);
+2. the body is read as it streams in, within the limits (413, 408);
+3. it is validated by the request model (:mod:`.validation`: 400, 422);
+4. ``run`` computes the answer (core errors are 422s pointing into the
+   request; lists over the batch limit 413s);
+5. the answer is written as JSON, or as ``.npy`` where the operation has a
+   binary answer and ``Accept`` asks for it.
+
+Small bodies are handled on the event loop; large ones in a worker thread.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from fastapi import APIRouter
+from fastapi.routing import APIRoute
+from pydantic import BaseModel
+from starlette.concurrency import run_in_threadpool
+from starlette.requests import Request
+from starlette.responses import Response
+
+from ..wire import npy
+from ..wire.body import (
+    JSON_MEDIA_TYPE,
+    answer_type,
+    headers_of,
+    media_type_of,
+    read_body,
+    require_media_type,
+)
+from ..wire.responses import json_response, npy_response
+from . import openapi_parts
+from .rotations import Batches
+from .validation import FIELDS_HEADER, LARGE_BODY_BYTES, parse, parse_binary
+
+_FIELDS_HEADER_KEY = FIELDS_HEADER.lower().encode()
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The request limits an app enforces (from its settings)."""
+
+    max_batch: int
+    max_body_bytes: int
+    body_timeout: float
+
+
+@dataclass(frozen=True)
+class Binary:
+    """An operation's ``.npy`` forms: the request field a ``.npy`` body stands for (its
+    other fields in the Rotation-Request header), and the answer member a ``.npy`` answer
+    holds (when Accept asks for it)."""
+
+    request_field: str
+    answer_field: str
+
+
+@dataclass(frozen=True)
+class Operation:
+    """One endpoint: POST ``path``, ``request`` in, ``run(request, batches)`` out."""
+
+    path: str
+    summary: str
+    description: str
+    request: type[BaseModel]
+    response: type[BaseModel]
+    run: Callable[[Any, Batches], dict[str, Any]]
+    binary: Binary | None = None
+
+    @property
+    def name(self) -> str:
+        """The operationId, which names SDK functions: ``rotations_convert``."""
+        return "_".join(self.path.strip("/").split("/")[1:])
+
+
+class OperationRoute(APIRoute):
+    """The route of an :class:`Operation`: called with the Request, nothing resolved for it.
+
+    The operation reads and validates its body itself and declares no
+    parameters, so FastAPI's per-request parameter and dependency machinery
+    has nothing to do; skipping it saves a tenth of a small call. The route is
+    documented, matched and wrapped (exception handlers) as any other.
+    """
+
+    def get_route_handler(self) -> Callable[[Request], Any]:
+        endpoint: Callable[[Request], Any] = self.endpoint
+        return endpoint
+
+
+async def handle(request: Request, operation: Operation, limits: Limits) -> Response:
+    """Read, validate, compute and answer; large bodies off the event loop."""
+    headers = headers_of(request.scope)
+    media_type = media_type_of(headers.get(b"content-type"))
+    binary = operation.binary
+    accepted = [JSON_MEDIA_TYPE, *(npy.BINARY_MEDIA_TYPES if binary else ())]
+    require_media_type(media_type, accepted)
+    declared = headers.get(b"content-length")
+    body = await read_body(
+        request.receive,
+        limits.max_body_bytes,
+        int(declared) if declared and declared.isdigit() else None,
+        limits.body_timeout,
+    )
+    binary_in = media_type in npy.BINARY_MEDIA_TYPES
+    binary_out = None if binary is None else answer_type(headers.get(b"accept"))
+    fields = headers.get(_FIELDS_HEADER_KEY)
+    answer_headers = {} if binary is None else {"vary": "Accept"}
+    size = len(body)
+    held: list[bytes | bytearray] = [body]
+    del body  # only ``held`` keeps it: work() lets go of it once parsed
+
+    def work() -> Response:
+        # Overflow in a result is caught and reported (422), not warned about.
+        with np.errstate(all="ignore"):
+            data = held.pop()
+            if binary_in:
+                assert binary is not None
+                parsed = parse_binary(operation.request, binary.request_field, data, fields)
+            else:
+                parsed = parse(operation.request, data)
+            del data
+            content = operation.run(parsed, Batches(limits.max_batch))
+            del parsed
+            if binary_out is not None:
+                assert binary is not None
+                member = binary.answer_field
+                return npy_response(member, content[member], binary_out, answer_headers)
+            return json_response(content, answer_headers)
+
+    if size <= LARGE_BODY_BYTES:
+        return work()
+    return await run_in_threadpool(work)
+
+
+def _endpoint(operation: Operation) -> Callable[[Request], Any]:
+    # Only the Request as a parameter: FastAPI reads the signature for the spec.
+    async def endpoint(request: Request) -> Response:
+        limits: Limits = request.app.state.limits
+        return await handle(request, operation, limits)
+
+    return endpoint
+
+
+def router(prefix: str, tag: str, operations: tuple[Operation, ...]) -> APIRouter:
+    """The routes of ``operations`` under ``prefix``, documented with their error answers."""
+    routes = APIRouter(prefix=prefix, tags=[tag], responses=openapi_parts.ERROR_RESPONSES)
+    for operation in operations:
+        routes.add_api_route(
+            operation.path.removeprefix(prefix),
+            _endpoint(operation),
+            methods=["POST"],
+            name=operation.name,
+            operation_id=operation.name,
+            summary=operation.summary,
+            description=operation.description,
+            response_model=operation.response,
+            responses=openapi_parts.binary_answers(operation) if operation.binary else None,
+            openapi_extra=openapi_parts.request_body(operation),
+            route_class_override=OperationRoute,
+        )
+    return routes

@@ -1,0 +1,1 @@
+"""The endpoints, one :class:`~service.api.endpoint.Operation` each, grouped by router."""

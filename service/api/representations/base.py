@@ -1,0 +1,81 @@
+"""What a representation declares, and the two ways its conversions run.
+
+A :class:`Representation` is everything the API knows of one way to write a
+rotation: its wire schema (a model tagged by ``type``, whose batchable array
+fields are found from their annotations), how its input becomes unit
+quaternions, and how unit quaternions are written in it for output. Both
+directions call the core's kernels through a :data:`Run`: :data:`ONE` for a
+single item (Python floats, no numpy overhead), :data:`MANY` for arrays.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from ..schemas.base import StrictModel
+
+#: How a kernel runs: ``run(kernel, *inputs, **options)``.
+Run = Callable[..., Any]
+
+
+def ONE(kernel: Any, *inputs: Any, **options: Any) -> Any:  # noqa: N802
+    """Run a kernel on one item of each input (tuples of floats)."""
+    return kernel.one(*inputs, **options)
+
+
+def MANY(kernel: Any, *inputs: Any, **options: Any) -> Any:  # noqa: N802
+    """Run a kernel on arrays (singles broadcast against batches)."""
+    return kernel(*inputs, **options)
+
+
+def run_for(q: Any) -> Run:
+    """:data:`ONE` for a unit quaternion held as a 4-tuple, :data:`MANY` for an array."""
+    return ONE if isinstance(q, tuple) else MANY
+
+
+@dataclass(frozen=True)
+class OutputOptions:
+    """How results are written: the request's ``output`` and ``convention``."""
+
+    passive: bool
+    degrees: bool
+    quaternion_order: str
+    euler_sequence: str
+    euler_intrinsic: bool
+
+
+#: (rotation model, run, passive) -> unit quaternion(s): a 4-tuple or an (N, 4) array.
+ToQuaternion = Callable[[Any, Run, bool], Any]
+#: (canonical unit quaternion(s), run, options) -> the representation's answer.
+FromQuaternion = Callable[[Any, Run, OutputOptions], Any]
+
+
+@dataclass(frozen=True)
+class Representation:
+    """One representation of rotations, in and out.
+
+    ``tag`` is the input object's ``type`` and the output key (a member of
+    ``output.include``); ``model`` the input object's schema; ``output_model``
+    the schema of its answer, with ``output_description`` and
+    ``output_example``.
+    """
+
+    tag: str
+    model: type[StrictModel]
+    to_quaternion: ToQuaternion
+    from_quaternion: FromQuaternion
+    output_model: Any
+    output_description: str
+    output_example: Any
+    default_output: bool = True
+
+    def __post_init__(self) -> None:
+        tag_field = self.model.model_fields["type"]
+        if tag_field.annotation.__args__ != (self.tag,):  # type: ignore[union-attr]
+            raise ValueError(f"{self.model.__name__}.type must be Literal[{self.tag!r}]")
+
+
+TYPE_DESCRIPTION = "The representation: this object's tag."
+DEGREES_DESCRIPTION = "Angles in degrees instead of radians (reduced exactly)."

@@ -1,0 +1,135 @@
+"""Quaternions: ``{"type": "quaternion", "wxyz": [w, x, y, z]}`` or ``"xyzw"``, normalised."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import PydanticCustomError
+
+from ... import core
+from ..schemas.arrays import ItemArray
+from ..schemas.base import Omittable, ResponseModel, StrictModel
+from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
+
+WXYZ = ItemArray("Wxyz", (4,), "4 numbers [w, x, y, z]", "[w, x, y, z]: scalar first.")
+XYZW = ItemArray("Xyzw", (4,), "4 numbers [x, y, z, w]", "[x, y, z, w]: scalar last.")
+HALF = 0.7071067811865476
+_ORDERS = "wxyz: [w, x, y, z] or xyzw: [x, y, z, w]"
+
+
+def one_order(data: Any, validated: Any, error: ValidationError | None, title: str) -> Any:
+    """Exactly one of ``wxyz`` and ``xyzw``, each error at a member's pointer.
+
+    Shared by rotation quaternions and the algebra's quaternions: a quaternion
+    sent as ``{"w": 1, "x": 0, ...}`` hears that wxyz or xyzw is expected, at
+    ``/wxyz``, beside the unknown fields it sent.
+    """
+    errors: list[Any] = []
+    if error is not None:
+        for item in error.errors():
+            if item["type"] == "extra_forbidden" and item["loc"][-1] in ("w", "x", "y", "z"):
+                kind: Any = PydanticCustomError(
+                    "extra_forbidden",
+                    "unknown field {field}: a quaternion is given as " + _ORDERS,
+                    {"field": repr(item["loc"][-1])},
+                )
+            elif item["type"] in ("extra_forbidden", "missing", "bool_type", "string_type"):
+                kind = item["type"]
+            else:
+                kind = PydanticCustomError(item["type"], item["msg"], item.get("ctx"))
+            errors.append({"type": kind, "loc": item["loc"], "input": item["input"]})
+    if isinstance(data, dict):
+        given = [key for key in ("wxyz", "xyzw") if key in data]
+        if not given:
+            errors.append(
+                {
+                    "type": PydanticCustomError("missing", "required: " + _ORDERS),
+                    "loc": ("wxyz",),
+                    "input": data,
+                }
+            )
+        elif len(given) == 2:
+            errors.append(
+                {
+                    "type": PydanticCustomError(
+                        "one_of", "give exactly one of wxyz and xyzw, not both"
+                    ),
+                    "loc": ("xyzw",),
+                    "input": data,
+                }
+            )
+    if errors:
+        raise ValidationError.from_exception_data(title, errors)
+    return validated
+
+
+class QuaternionRotation(StrictModel):
+    """A rotation as a quaternion, normalised on input (norm >= 1e-12)."""
+
+    type: Literal["quaternion"] = Field(description=TYPE_DESCRIPTION, examples=["quaternion"])
+    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
+        None,
+        description="[w, x, y, z] (scalar first), or N of them. Exactly one of wxyz, xyzw.",
+        examples=[[HALF, 0, 0, HALF]],
+    )
+    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
+        None,
+        description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
+        examples=[[0, 0, HALF, HALF]],
+    )
+
+    # "Exactly one of wxyz, xyzw" in the schema's terms: `type` and one key, no others.
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"type": "quaternion", "wxyz": [1, 0, 0, 0]}],
+            "minProperties": 2,
+            "maxProperties": 2,
+        }
+    )
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _exactly_one_order(cls, data: Any, handler: Any) -> Any:
+        try:
+            validated = handler(data)
+        except ValidationError as error:
+            return one_order(data, None, error, cls.__name__)
+        return one_order(data, validated, None, cls.__name__)
+
+
+def _to_quaternion(rotation: QuaternionRotation, run: Run, passive: bool) -> Any:
+    if rotation.wxyz is not None:
+        return run(core.quaternion_from_wxyz, rotation.wxyz)
+    return run(core.quaternion_from_xyzw, rotation.xyzw)
+
+
+class QuaternionOut(ResponseModel):
+    """Exactly one of the keys, as output.quaternion_order asks; canonical (w >= 0)."""
+
+    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
+
+    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
+        None, description="[w, x, y, z], or N.", examples=[[HALF, 0, 0, HALF]]
+    )
+    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
+        None, description="[x, y, z, w], or N.", examples=[[0, 0, HALF, HALF]]
+    )
+
+
+def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
+    if options.quaternion_order == "wxyz":
+        return {"wxyz": q}
+    return {"xyzw": run(core.wxyz_to_xyzw, q)}
+
+
+REPRESENTATION = Representation(
+    tag="quaternion",
+    model=QuaternionRotation,
+    to_quaternion=_to_quaternion,
+    from_quaternion=_from_quaternion,
+    output_model=QuaternionOut,
+    output_description="Canonical unit quaternion (w > 0, or w = 0 and the first non-zero "
+    "of x, y, z positive), in the order output.quaternion_order asks.",
+    output_example={"wxyz": [HALF, 0, 0, HALF]},
+)

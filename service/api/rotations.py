@@ -1,0 +1,174 @@
+"""Rotation objects of a request to unit quaternions, and unit quaternions to answers.
+
+Everything here is generic over the representations: it asks the registry
+(:mod:`.representations`) what a rotation object's array fields are, which
+conversion it takes, and how each output is written. A rotation whose
+arrays are all single items is converted by the core's one-item path (a
+4-tuple of floats); one with a batched array by the array path (``(N, 4)``),
+its single arrays broadcasting against the batch.
+
+Lists of rotations (compose) are converted in groups: the single items of
+one kind (representation and options) are stacked and converted by one
+vectorised call, so a list of a million rotations costs a handful of numpy
+calls rather than a million.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cache
+from typing import Any
+
+import numpy as np
+from pydantic import BaseModel
+
+from .. import core
+from ..core import InvalidValueError
+from ..wire.problems import Path, ProblemError, pointer, problem_from_core
+from .representations import BY_MODEL, MANY, ONE, REGISTRY, OutputOptions, run_for
+from .schemas.arrays import ItemArray, item_of
+from .schemas.rotations import OutputSpec
+
+
+class Batches:
+    """Collects the batch sizes of one request's batched inputs, as they are read.
+
+    Raises 413 for a list over ``max_batch`` and 422 when a batched input
+    disagrees with the first one on N (singles broadcast; a batch of one is
+    still a batch). Each check is O(1), however many inputs a request has.
+    """
+
+    def __init__(self, max_batch: int) -> None:
+        self.max_batch = max_batch
+        self._first: tuple[Path, int] | None = None
+
+    @property
+    def size(self) -> int | None:
+        """The common N, or None while every input seen is a single."""
+        return None if self._first is None else self._first[1]
+
+    def check_length(self, path: Path, length: int) -> None:
+        if length > self.max_batch:
+            raise ProblemError(
+                413,
+                f"{pointer(path)} has {length} items, more than the limit of {self.max_batch}",
+            )
+
+    def record(self, path: Path, value: Any) -> None:
+        """Note the batch size of ``value`` (an array field's value) found at ``path``."""
+        if not isinstance(value, np.ndarray):
+            return
+        n = int(value.shape[0])
+        self.check_length(path, n)
+        if self._first is None:
+            self._first = (path, n)
+            return
+        try:
+            core.common_batch([self._first, (path, n)])
+        except InvalidValueError as error:
+            raise problem_from_core(error) from None
+
+
+@cache
+def array_fields(model: type[BaseModel]) -> tuple[tuple[str, ItemArray], ...]:
+    """The batchable array fields of a model, in order, found from their annotations."""
+    found = ((name, item_of(field)) for name, field in model.model_fields.items())
+    return tuple((name, item) for name, item in found if item is not None)
+
+
+def _is_batched(rotation: BaseModel) -> bool:
+    return any(
+        isinstance(getattr(rotation, name), np.ndarray) for name, _ in array_fields(type(rotation))
+    )
+
+
+def _located(error: InvalidValueError, rotation: BaseModel, path: Path) -> ProblemError:
+    """A core error of a rotation's conversion, pointed at its (first given) array field."""
+    given = [
+        name for name, _ in array_fields(type(rotation)) if getattr(rotation, name) is not None
+    ]
+    return problem_from_core(error.within(*path, given[0]))
+
+
+def rotation_quaternion(rotation: BaseModel, path: Path, passive: bool, batches: Batches) -> Any:
+    """The unit quaternion(s) of one rotation object found at ``path``: a 4-tuple for a
+    single rotation, an ``(N, 4)`` array for a batch."""
+    for name, _ in array_fields(type(rotation)):
+        batches.record((*path, name), getattr(rotation, name))
+    run = MANY if _is_batched(rotation) else ONE
+    try:
+        return BY_MODEL[type(rotation)].to_quaternion(rotation, run, passive)
+    except InvalidValueError as error:
+        raise _located(error, rotation, path) from None
+
+
+def _kind(rotation: BaseModel) -> tuple[Any, ...]:
+    """Single rotations of one kind convert together: same type, arrays given and options."""
+    names = {name for name, _ in array_fields(type(rotation))}
+    options = tuple(
+        (name, getattr(rotation, name) is None if name in names else getattr(rotation, name))
+        for name in type(rotation).model_fields
+    )
+    return (type(rotation), options)
+
+
+def rotation_quaternions(
+    rotations: Sequence[BaseModel], path: Path, passive: bool, batches: Batches
+) -> Any:
+    """Unit quaternions ``(n, 4)``, or ``(n, N, 4)`` if any is batched, of a list of rotations."""
+    batches.check_length(path, len(rotations))
+    converted: list[Any] = [None] * len(rotations)
+    groups: dict[tuple[Any, ...], list[int]] = {}
+    for index, rotation in enumerate(rotations):
+        if _is_batched(rotation):
+            converted[index] = rotation_quaternion(rotation, (*path, index), passive, batches)
+        else:
+            groups.setdefault(_kind(rotation), []).append(index)
+    for members in groups.values():
+        first = rotations[members[0]]
+        stacked = {
+            name: np.array([getattr(rotations[i], name) for i in members], dtype=np.float64)
+            for name, _ in array_fields(type(first))
+            if getattr(first, name) is not None
+        }
+        group = type(first).model_construct(**{**dict(first), **stacked})
+        try:
+            q = BY_MODEL[type(first)].to_quaternion(group, MANY, passive)
+        except InvalidValueError as error:
+            position = error.path[0] if error.path else 0
+            inner = InvalidValueError(error.reason, error.path[1:])
+            raise _located(inner, first, (*path, members[int(position)])) from None
+        for row, index in enumerate(members):
+            converted[index] = q[row]
+    n = batches.size
+    return np.stack([core.broadcast_to_batch(np.asarray(q), 1, n) for q in converted])
+
+
+def output_options(output: OutputSpec, convention: str) -> tuple[set[str], OutputOptions]:
+    """The representations an answer includes, and how it writes them."""
+    include = set(output.include)
+    euler = output.euler
+    if euler is not None:
+        include.add("euler")
+    options = OutputOptions(
+        passive=convention == "passive",
+        degrees=output.degrees,
+        quaternion_order=output.quaternion_order,
+        euler_sequence="zyx" if euler is None else euler.sequence,
+        euler_intrinsic=True if euler is None else euler.intrinsic,
+    )
+    return include, options
+
+
+def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, Any]:
+    """The ``rotation`` answer of unit quaternion(s) ``q``, in the representations asked for."""
+    include, options = output_options(output, convention)
+    run = run_for(q)
+    canonical = run(core.canonical, q)
+    result: dict[str, Any] = {
+        rep.tag: rep.from_quaternion(canonical, run, options)
+        for rep in REGISTRY
+        if rep.tag in include
+    }
+    result["degrees"] = options.degrees
+    return result

@@ -1,0 +1,221 @@
+"""Request and response models of /v1/rotations/*.
+
+The rotation object is the registry's ``Rotation`` union
+(:mod:`service.api.representations`); conventions and output ranges are
+those of docs/conventions.md.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import ConfigDict, Field, field_validator
+from pydantic.config import JsonDict
+from typing_extensions import TypeAliasType
+
+from ... import core
+from ..representations import DEFAULT_INCLUDE, OutputKind, Rotation, RotationResult
+from ..representations.axis_angle import VECTOR
+from ..representations.euler import OUTPUT_SEQUENCE_PATTERN
+from .base import Omittable, ResponseModel, StrictModel
+
+# Enumerations used by several models are named type aliases: the spec then holds
+# each once, as a component schema, and SDK generators make one enum of it
+# (e.g. one Python `Convention`, not a ConvertRequestConvention, an
+# InverseRequestConvention, ...). Validation is that of the plain Literal.
+Convention = TypeAliasType(
+    "Convention",
+    Annotated[
+        Literal["active", "passive"],
+        Field(
+            description="Active: matrices map vectors to their rotated images; passive: they "
+            "transform coordinates into the rotated frame.",
+            examples=["passive"],
+        ),
+    ],
+)
+QuaternionOrder = TypeAliasType(
+    "QuaternionOrder",
+    Annotated[
+        Literal["wxyz", "xyzw"],
+        Field(
+            description="Component order of a quaternion: scalar first (wxyz) or last (xyzw).",
+            examples=["wxyz"],
+        ),
+    ],
+)
+CONVENTION_DESCRIPTION = (
+    "active (default): a matrix maps a vector to its rotated image, v' = M v, and apply "
+    "returns q v q*. passive: a matrix is the frame transformation (the transpose), and "
+    "apply returns q* v q. Quaternions, Euler angles, axis-angle and rotation vectors "
+    "describe the same rotation in both."
+)
+ROTATION_EXAMPLE: JsonDict = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90, "degrees": True}
+RotationField = Annotated[
+    Rotation,
+    Field(
+        description="The rotation: exactly one representation, tagged by type.",
+        examples=[ROTATION_EXAMPLE],
+    ),
+]
+
+
+class EulerOutputSpec(StrictModel):
+    """The Euler sequence to report the rotation in."""
+
+    sequence: str = Field(
+        description="3 letters of x, y, z (Tait–Bryan, e.g. zyx, or proper Euler, e.g. zxz).",
+        examples=["zyx"],
+        json_schema_extra={"pattern": OUTPUT_SEQUENCE_PATTERN},
+    )
+    intrinsic: bool = Field(
+        True, description="About the moving axes (true) or the fixed axes.", examples=[True]
+    )
+
+    @field_validator("sequence")
+    @classmethod
+    def _valid_sequence(cls, sequence: str) -> str:
+        return core.parse_sequence(sequence, for_output=True)
+
+
+class OutputSpec(StrictModel):
+    """Which representations the result carries, and how."""
+
+    include: list[OutputKind] = Field(
+        default_factory=lambda: list(DEFAULT_INCLUDE),
+        description="Representations to return. 'euler' defaults to intrinsic zyx.",
+        examples=[["quaternion", "euler"]],
+    )
+    quaternion_order: QuaternionOrder = Field(
+        "wxyz", description="Component order of the output quaternion.", examples=["xyzw"]
+    )
+    euler: Omittable[EulerOutputSpec] = Field(
+        None,
+        description="Euler output sequence; giving it includes euler.",
+        examples=[{"sequence": "zxz", "intrinsic": False}],
+    )
+    degrees: bool = Field(
+        False,
+        description="Output angles in degrees: Euler angles, axis_angle.angle and the length "
+        "of rotation_vector.",
+        examples=[True],
+    )
+
+
+OutputField = Annotated[
+    OutputSpec,
+    Field(
+        default_factory=OutputSpec,
+        description="What to return; optional.",
+        examples=[{"include": ["quaternion", "euler"], "degrees": True}],
+    ),
+]
+ConventionField = Annotated[
+    Convention, Field(description=CONVENTION_DESCRIPTION, examples=["passive"])
+]
+
+
+class ConvertRequest(StrictModel):
+    """Convert one rotation (or a batch) between representations."""
+
+    rotation: RotationField
+    output: OutputField
+    convention: ConventionField = "active"
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"rotation": ROTATION_EXAMPLE, "output": {"include": ["quaternion"]}}]
+        }
+    )
+
+
+class ComposeRequest(StrictModel):
+    """Compose rotations R1, R2, …, Rn, applied in that order."""
+
+    rotations: list[Rotation] = Field(
+        min_length=1,
+        description="R1, R2, …, Rn, applied in that order (n >= 1).",
+        examples=[[ROTATION_EXAMPLE, {"type": "rotation_vector", "vector": [1.5707963, 0, 0]}]],
+    )
+    intrinsic: bool = Field(
+        False,
+        description="false: each next rotation about the fixed axes, q = qn⋯q1; true: about the "
+        "axes moved by the ones before, q = q1⋯qn.",
+        examples=[False],
+    )
+    output: OutputField
+    convention: ConventionField = "active"
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "rotations": [
+                        ROTATION_EXAMPLE,
+                        {"type": "axis_angle", "axis": [1, 0, 0], "angle": 90, "degrees": True},
+                    ],
+                    "output": {"include": ["axis_angle"], "degrees": True},
+                }
+            ]
+        }
+    )
+
+
+class InverseRequest(StrictModel):
+    """Invert a rotation (or a batch)."""
+
+    rotation: RotationField
+    output: OutputField
+    convention: ConventionField = "active"
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"rotation": ROTATION_EXAMPLE}]})
+
+
+class PowerRequest(StrictModel):
+    """Raise a rotation (or a batch) to a real power."""
+
+    rotation: RotationField
+    exponent: float = Field(
+        description="Scales the angle (taken in [0, π], the shortest path); same axis.",
+        examples=[0.5],
+    )
+    output: OutputField
+    convention: ConventionField = "active"
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"rotation": ROTATION_EXAMPLE, "exponent": 0.5}]}
+    )
+
+
+class ApplyRequest(StrictModel):
+    """Rotate vectors: one rotation and N vectors, N rotations and one vector, or N of each."""
+
+    rotation: RotationField
+    vectors: Annotated[Any, VECTOR] = Field(
+        description="[x, y, z], or N of them.", examples=[[[1, 0, 0], [0, 1, 0]]]
+    )
+    convention: ConventionField = "active"
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"rotation": ROTATION_EXAMPLE, "vectors": [1, 0, 0]}]}
+    )
+
+
+HALF = 0.7071067811865476
+
+
+class RotationResponse(ResponseModel):
+    """The resulting rotation (batched iff any input was)."""
+
+    rotation: RotationResult = Field(
+        description="The result in the representations asked for.",
+        examples=[{"quaternion": {"wxyz": [HALF, 0, 0, HALF]}, "degrees": False}],
+    )
+
+
+class ApplyResponse(ResponseModel):
+    """The rotated vectors (batched iff any input was)."""
+
+    vectors: Annotated[Any, VECTOR] = Field(
+        description="The rotated vectors.", examples=[[[0, 1, 0], [-1, 0, 0]]]
+    )

@@ -1,1 +1,0 @@
-"""Thin routers: request model -> adapters -> response. No math here."""

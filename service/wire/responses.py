@@ -1,0 +1,158 @@
+"""Writing answers: JSON straight from numpy arrays (orjson), or ``.npy``; never NaN.
+
+Large answers are written and sent in pieces, so that neither a doubling
+output buffer nor the socket's send buffer holds a second copy of them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+import numpy as np
+import orjson
+from starlette.responses import Response
+from starlette.types import Receive, Scope, Send
+
+from . import npy
+from .body import JSON_MEDIA_TYPE
+from .problems import ProblemError
+
+#: Answers are sent in pieces of this size.
+SEND_CHUNK_BYTES = 1 << 20
+
+
+_NUMPY = orjson.OPT_SERIALIZE_NUMPY
+#: JSON answers up to this size are screened for NaN by a byte search (orjson writes
+#: NaN and infinity as null, which a result never holds otherwise); larger ones by numpy.
+_SMALL_ANSWER_BYTES = 64 * 1024
+
+
+def _contiguous(value: Any) -> Any:
+    # orjson serialises only C-contiguous arrays of at least one axis natively (a
+    # transposed matrix is not one; a 0-d array, one number, is written as that number).
+    if isinstance(value, np.ndarray):
+        return value.item() if value.ndim == 0 else np.ascontiguousarray(value)
+    raise TypeError(f"cannot serialise {type(value).__name__}")
+
+
+def _non_finite_leaf(content: Any, path: tuple[str, ...] = ()) -> tuple[str, ...] | None:
+    """Where ``content`` holds a NaN or an infinity, if anywhere."""
+    if isinstance(content, dict):
+        for key, value in content.items():
+            found = _non_finite_leaf(value, (*path, key))
+            if found is not None:
+                return found
+        return None
+    if isinstance(content, np.ndarray) and content.dtype.kind == "f":
+        return None if np.isfinite(content).all() else path
+    if isinstance(content, float):
+        return None if math.isfinite(content) else path
+    if isinstance(content, list | tuple):
+        # Small results (the scalar path's) are plain lists of floats, or of such lists.
+        for item in content:
+            if _non_finite_leaf(item) is not None:
+                return path
+    return None
+
+
+def _guard(leaf: tuple[str, ...] | None) -> None:
+    """A last guard keeps NaN and infinity off the wire.
+
+    The adapters check each result where they can say which input caused it;
+    this guard only catches what they did not foresee.
+    """
+    if leaf is not None:
+        where = "/".join(leaf)
+        raise ProblemError(
+            422,
+            f"the result {where} is not finite in float64",
+            [{"pointer": "", "detail": f"the result {where} is not finite in float64"}],
+        )
+
+
+class PiecesResponse(Response):
+    """A 200 whose body, known in advance, is sent in pieces of SEND_CHUNK_BYTES.
+
+    One large ``send`` would leave the part the socket did not take at once in
+    the transport's buffer, a second copy of the answer; in pieces, the server
+    waits (flow control) whenever the client is slower than the loopback.
+    """
+
+    def __init__(
+        self, parts: Sequence[bytes | memoryview], media_type: str, headers: dict[str, str]
+    ) -> None:
+        self.parts = [memoryview(part).cast("B") for part in parts]
+        self.status_code = 200
+        self.media_type = media_type
+        self.background = None
+        self.body = b""
+        length = sum(len(part) for part in self.parts)
+        self.init_headers({**headers, "content-length": str(length)})
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        await send({"type": "http.response.start", "status": 200, "headers": self.raw_headers})
+        for part in self.parts:
+            for start in range(0, len(part), SEND_CHUNK_BYTES):
+                piece = bytes(part[start : start + SEND_CHUNK_BYTES])
+                await send({"type": "http.response.body", "body": piece, "more_body": True})
+        await send({"type": "http.response.body", "body": b"", "more_body": False})
+
+
+def json_response(content: Any, headers: dict[str, str] | None = None) -> Response:
+    """200 with ``content`` as JSON; never NaN or infinity (422 instead).
+
+    Content holding large arrays is written piece by piece (:func:`_json_pieces`),
+    the same bytes as one ``orjson.dumps``, without its growing buffer.
+    """
+    if _array_bytes(content) > SEND_CHUNK_BYTES:
+        _guard(_non_finite_leaf(content))
+        return PiecesResponse(list(_json_pieces(content)), JSON_MEDIA_TYPE, headers or {})
+    payload = orjson.dumps(content, option=_NUMPY, default=_contiguous)
+    if len(payload) > _SMALL_ANSWER_BYTES or b"null" in payload:
+        _guard(_non_finite_leaf(content))
+    return Response(payload, media_type=JSON_MEDIA_TYPE, headers=headers)
+
+
+def _array_bytes(content: Any) -> int:
+    if isinstance(content, dict):
+        return sum(_array_bytes(value) for value in content.values())
+    return content.nbytes if isinstance(content, np.ndarray) else 0
+
+
+#: Rows of a large array serialised per piece: about a megabyte of JSON.
+_ROWS_PER_PIECE = 1 << 14
+
+
+def _json_pieces(value: Any) -> Iterator[bytes | memoryview]:
+    """``orjson.dumps(value)`` in pieces: large arrays a block of rows at a time."""
+    if isinstance(value, dict):
+        yield b"{"
+        for index, (key, item) in enumerate(value.items()):
+            yield (b"," if index else b"") + orjson.dumps(key) + b":"
+            yield from _json_pieces(item)
+        yield b"}"
+    elif isinstance(value, np.ndarray) and value.ndim >= 1 and len(value) > _ROWS_PER_PIECE:
+        yield b"["
+        for start in range(0, len(value), _ROWS_PER_PIECE):
+            block = np.ascontiguousarray(value[start : start + _ROWS_PER_PIECE])
+            text = orjson.dumps(block, option=_NUMPY)
+            yield (b"," if start else b"") + text[1:-1]
+        yield b"]"
+    else:
+        yield orjson.dumps(value, option=_NUMPY, default=_contiguous)
+
+
+def npy_response(
+    name: str,
+    values: Any,
+    media_type: str = npy.MEDIA_TYPE,
+    headers: dict[str, str] | None = None,
+) -> Response:
+    """200 with ``values`` (the answer's member ``name``) as a float64 .npy file
+    (little-endian, C order)."""
+    array = np.ascontiguousarray(values, dtype="<f8")
+    _guard(None if np.isfinite(array).all() else (name,))
+    data = array.data if array.size else b""  # a view of no bytes cannot be cast
+    return PiecesResponse([npy.header(array), data], media_type, headers or {})
