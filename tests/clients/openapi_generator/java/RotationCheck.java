@@ -1,0 +1,154 @@
+// The five checks through the OpenAPI Generator "java" client (library "native");
+// prints JSON results.
+//
+// Compiled against the generated jar (packages rotation.client, rotation.client.api,
+// rotation.client.model) and its dependencies; the server's base URL is in ROTATION_URL.
+// Numbers are read into double variables on purpose: a client generated with
+// BigDecimal (a spec without "format": "double") does not compile against this.
+
+import java.util.LinkedHashMap;
+import java.util.List;
+import java.util.Map;
+
+import com.fasterxml.jackson.databind.ObjectMapper;
+
+import rotation.client.ApiClient;
+import rotation.client.ApiException;
+import rotation.client.api.QuaternionsApi;
+import rotation.client.api.RotationsApi;
+import rotation.client.model.ApplyRequest;
+import rotation.client.model.ApplyResponse;
+import rotation.client.model.AxisAngleRotation;
+import rotation.client.model.ConvertRequest;
+import rotation.client.model.MultiplyRequest;
+import rotation.client.model.NormRequest;
+import rotation.client.model.NumberOrBatch;
+import rotation.client.model.OutputKind;
+import rotation.client.model.OutputSpec;
+import rotation.client.model.Problem;
+import rotation.client.model.QuaternionOrBatch;
+import rotation.client.model.QuaternionResponse;
+import rotation.client.model.QuaternionRotation;
+import rotation.client.model.QuaternionValue;
+import rotation.client.model.Rotation;
+import rotation.client.model.RotationResponse;
+import rotation.client.model.Vector3OrBatch;
+
+public final class RotationCheck {
+    private RotationCheck() {}
+
+    static Rotation quarterTurnZ() {
+        return new Rotation(new AxisAngleRotation()
+                .type(AxisAngleRotation.TypeEnum.AXIS_ANGLE)
+                .axis(new Vector3OrBatch(List.of(0.0, 0.0, 1.0)))
+                .angle(new NumberOrBatch(90.0))
+                .degrees(true));
+    }
+
+    static QuaternionValue quaternion(List<Double> wxyz) {
+        return new QuaternionValue().wxyz(new QuaternionOrBatch(wxyz));
+    }
+
+    /** A batch: the union classes have a constructor for their first array type only
+     *  (the others erase to the same List), so a batch goes in through setActualInstance. */
+    static QuaternionOrBatch quaternionBatch(List<List<Double>> batch) {
+        QuaternionOrBatch value = new QuaternionOrBatch();
+        value.setActualInstance(batch);
+        return value;
+    }
+
+    static Vector3OrBatch vectorBatch(List<List<Double>> batch) {
+        Vector3OrBatch value = new Vector3OrBatch();
+        value.setActualInstance(batch);
+        return value;
+    }
+
+    public static void main(String[] args) throws Exception {
+        ApiClient client = new ApiClient();
+        client.updateBaseUri(System.getenv("ROTATION_URL"));
+        RotationsApi rotations = new RotationsApi(client);
+        QuaternionsApi quaternions = new QuaternionsApi(client);
+        Map<String, Object> results = new LinkedHashMap<>();
+        OutputSpec both = new OutputSpec().include(List.of(OutputKind.QUATERNION, OutputKind.MATRIX));
+
+        // (1) A quarter turn about z, axis-angle in degrees, to a quaternion and a matrix.
+        RotationResponse converted = rotations.rotationsConvert(
+                new ConvertRequest().rotation(quarterTurnZ()).output(both));
+        List<Double> wxyz = converted.getRotation().getQuaternion().getWxyz().getListDouble();
+        double w = wxyz.get(0); // does not compile where the generator made BigDecimal
+        results.put("number_type", ((Object) wxyz.get(0)).getClass().getName());
+        results.put("convert", Map.of(
+                "wxyz", wxyz,
+                "matrix", converted.getRotation().getMatrix().getListListDouble()));
+
+        // (2) Rotate [1, 0, 0] and [0, 1, 0] (a batch of vectors); no Rotation-Request header.
+        ApplyResponse applied = rotations.rotationsApply(
+                new ApplyRequest().rotation(quarterTurnZ())
+                        .vectors(vectorBatch(List.of(List.of(1.0, 0.0, 0.0), List.of(0.0, 1.0, 0.0)))),
+                null);
+        results.put("apply", applied.getVectors().getListListDouble());
+
+        // (3) The Hamilton product i j = k.
+        QuaternionResponse product = quaternions.quaternionsMultiply(new MultiplyRequest().factors(List.of(
+                quaternion(List.of(0.0, 1.0, 0.0, 0.0)), quaternion(List.of(0.0, 0.0, 1.0, 0.0)))));
+        results.put("multiply", product.getQuaternion().getWxyz().getListDouble());
+
+        // (4) Batches of two: convert two quaternions (normalised on input); two norms.
+        Rotation pair = new Rotation(new QuaternionRotation()
+                .type(QuaternionRotation.TypeEnum.QUATERNION)
+                .wxyz(quaternionBatch(List.of(List.of(1.0, 0.0, 0.0, 1.0), List.of(0.0, 1.0, 1.0, 0.0)))));
+        RotationResponse batch = rotations.rotationsConvert(new ConvertRequest().rotation(pair).output(both));
+        results.put("batch_convert", Map.of(
+                "wxyz", batch.getRotation().getQuaternion().getWxyz().getListListDouble(),
+                "matrix", batch.getRotation().getMatrix().getListListListDouble()));
+        // The getters of a union cast without a check (List erases its element type): the
+        // single-array getter of a batch answer fails only where an element is used.
+        String singleGetterOfBatch;
+        try {
+            double first = batch.getRotation().getQuaternion().getWxyz().getListDouble().get(0);
+            singleGetterOfBatch = "no error: " + first;
+        } catch (ClassCastException error) {
+            singleGetterOfBatch = "ClassCastException";
+        }
+        List<List<String>> constructors = new java.util.ArrayList<>();
+        for (java.lang.reflect.Constructor<?> constructor : QuaternionOrBatch.class.getConstructors()) {
+            List<String> parameters = new java.util.ArrayList<>();
+            for (Class<?> parameter : constructor.getParameterTypes()) {
+                parameters.add(parameter.getName());
+            }
+            constructors.add(parameters);
+        }
+        constructors.sort(java.util.Comparator.comparing(Object::toString));
+        results.put("limitations", Map.of(
+                "getListDouble() of a batch, first element", singleGetterOfBatch,
+                "QuaternionOrBatch constructors", constructors));
+
+        QuaternionValue two = new QuaternionValue()
+                .wxyz(quaternionBatch(List.of(List.of(1.0, 2.0, 2.0, 4.0), List.of(3.0, 0.0, 4.0, 0.0))));
+        results.put("batch_norm", quaternions.quaternionsNorm(new NormRequest().quaternion(two))
+                .getNorm().getListDouble());
+
+        // (5) A zero axis: 422. The native library's ApiException holds the body as text;
+        // the client's own ObjectMapper reads it into the generated Problem model.
+        Rotation zeroAxis = new Rotation(new AxisAngleRotation()
+                .type(AxisAngleRotation.TypeEnum.AXIS_ANGLE)
+                .axis(new Vector3OrBatch(List.of(0.0, 0.0, 0.0)))
+                .angle(new NumberOrBatch(1.0)));
+        try {
+            rotations.rotationsConvert(new ConvertRequest().rotation(zeroAxis));
+            throw new AssertionError("a zero axis was accepted");
+        } catch (ApiException error) {
+            Problem problem = client.getObjectMapper().readValue(error.getResponseBody(), Problem.class);
+            Map<String, Object> read = new LinkedHashMap<>();
+            read.put("http_status", error.getCode());
+            read.put("status", problem.getStatus());
+            read.put("type", problem.getType());
+            read.put("title", problem.getTitle());
+            read.put("pointer", problem.getErrors() == null || problem.getErrors().isEmpty()
+                    ? null : problem.getErrors().get(0).getPointer());
+            results.put("problem", read);
+        }
+
+        System.out.println(new ObjectMapper().writeValueAsString(results));
+    }
+}
