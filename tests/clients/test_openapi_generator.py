@@ -515,23 +515,35 @@ def test_the_comparison_catches_float32() -> None:
     assert not close({**convert, "wxyz": [as_float32, 0, 0, as_float32]}, convert)
 
 
-def test_fixed_spec_has_no_inline_unions_and_only_doubles() -> None:
-    """The fix-up does what the docs say (and the checked-in spec, once fixed, too)."""
+def _nodes(node: Any) -> list[dict[str, Any]]:
+    """Every schema-like object in ``node``, depth first."""
+    if isinstance(node, dict):
+        return [node] + [found for value in node.values() for found in _nodes(value)]
+    if isinstance(node, list):
+        return [found for item in node for found in _nodes(item)]
+    return []
+
+
+def test_generator_spec_has_the_fixes() -> None:
+    """The spec the clients come from has the five fixes of ``_spec_for_generators``:
+    today through it; with ROTATION_GENERATOR_SPEC=checked-in, the team's fixed spec."""
     spec = json.loads(generator_spec())
-    assert spec["servers"][0]["url"].startswith("http")
-    text = json.dumps(spec)
-    assert "*/" not in text
+    assert spec.get("servers"), "no servers entry"
+    descriptions = [
+        node[key] for node in _nodes(spec) for key in ("description", "summary") if key in node
+    ]
+    assert not [text for text in descriptions if isinstance(text, str) and "*/" in text]
+    numbers = [node for node in _nodes(spec) if node.get("type") == "number"]
+    assert numbers and all(node.get("format") == "double" for node in numbers)
 
-    def numbers(node: Any) -> list[dict[str, Any]]:
-        if isinstance(node, dict):
-            found = [node] if node.get("type") == "number" else []
-            return found + [n for value in node.values() for n in numbers(value)]
-        if isinstance(node, list):
-            return [n for item in node for n in numbers(item)]
-        return []
-
-    assert all(node.get("format") == "double" for node in numbers(spec))
-    assert "Rotation" in spec["components"]["schemas"]
+    schemas = spec["components"]["schemas"]
+    rotation = schemas["Rotation"]
+    rotation_unions = [node for node in _nodes(spec) if node.get("oneOf") == rotation["oneOf"]]
+    assert rotation_unions == [rotation], "the rotation union is written out more than once"
+    for name, schema in schemas.items():
+        for field, prop in schema.get("properties", {}).items():
+            inline = {"oneOf", "anyOf"} & (prop.keys() | prop.get("items", {}).keys())
+            assert not inline, f"{name}.{field}: an inline {inline}, not a named component"
 
 
 @pytest.mark.parametrize("language", sorted(CLIENTS))

@@ -231,4 +231,7 @@ def openapi_generator_jar() -> Path:
                 f"not the pinned {OPENAPI_GENERATOR_SHA256}"
             )
         partial.replace(jar)
+        for other in OPENAPI_GENERATOR_CACHE.glob("openapi-generator-cli-*.jar"):
+            if other != jar:
+                other.unlink()  # an older pinned version
     return jar
