@@ -398,13 +398,13 @@ def _cache_key(client: Client, spec: str) -> str:
 
 def built(client: Client, spec: str) -> Path:
     """The folder with ``client`` generated and built with its program (from the cache)."""
-    jar = tooling.openapi_generator_jar()
     root = tooling.OPENAPI_GENERATOR_CACHE
     folder = root / f"{client.language}-{_cache_key(client, spec)}"
     done = folder / "built"
     with tooling.locked(f"openapi-generator-{client.language}"):
         if done.exists():
             return folder
+        jar = tooling.openapi_generator_jar()
         for stale in root.glob(f"{client.language}-*"):
             shutil.rmtree(stale)
         folder.mkdir(parents=True)
