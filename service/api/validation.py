@@ -111,7 +111,7 @@ def parse_binary(
         detail = str(malformed).replace("the body ", "it ", 1)
         raise ProblemError(400, f"the {FIELDS_HEADER} header: {detail}") from None
     try:
-        array = item.checked(npy.read(body))
+        array = item.checked(npy.read(body), name)
     except npy.MalformedNpyError as malformed:
         raise ProblemError(400, str(malformed)) from None
     except InvalidValueError as error:

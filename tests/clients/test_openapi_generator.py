@@ -10,10 +10,8 @@ what it read as JSON; the values must be float64 to 1e-15.
 Generated and built clients are cached in ``.cache/openapi-generator/``, keyed by
 the spec, the program's sources and the build recipe; a warm run only runs them.
 
-The spec is ``openapi/openapi.json`` after ``_spec_for_generators`` (below), a
-stop-gap until the checked-in spec has those fixes. To try the checked-in spec
-as it is, set ``ROTATION_GENERATOR_SPEC=checked-in``. The generator commands,
-limitations and workarounds are written down in ``docs/sdks-openapi-generator.md``.
+The spec is the checked-in ``openapi/openapi.json``, as it is. The generator
+commands, limitations and workarounds are written down in ``docs/sdks.md``.
 """
 
 from __future__ import annotations
@@ -39,7 +37,6 @@ PROGRAMS = Path(__file__).resolve().parent / "openapi_generator"
 DOC = tooling.ROOT / "docs" / "sdks-openapi-generator.md"
 #: Bump when a build step below changes: the cache keys include it.
 RECIPE = "1"
-SPEC_VARIABLE = "ROTATION_GENERATOR_SPEC"
 
 GENERATE_TIMEOUT = 180
 BUILD_TIMEOUT = 900  # a cold Maven or Go build downloads its dependencies
@@ -70,148 +67,9 @@ EXPECTED: dict[str, Any] = {
 }
 
 
-# ======================================================================================
-# TEMPORARY: the spec fixes the service team is making in openapi/openapi.json.
-# Delete this function once the checked-in spec has them (generator_spec() then reads
-# the checked-in spec as it is, as ROTATION_GENERATOR_SPEC=checked-in does today).
-# ======================================================================================
-def _spec_for_generators() -> dict[str, Any]:
-    """A copy of openapi/openapi.json with exactly the fixes the generators need.
-
-    1. ``servers``: one entry, the service's default address.
-    2. No ``*/`` in any description or summary (it ends a Go or Java comment).
-    3. Every ``"type": "number"`` gets ``"format": "double"`` (else Go float32,
-       Java BigDecimal).
-    4. The rotation union (oneOf of the five ``*Rotation`` schemas, tagged by
-       ``type``) is one component, ``Rotation``, referenced everywhere it was
-       inlined (``rotation`` of the requests, ``ComposeRequest.rotations.items``,
-       the ``Rotation-Request`` header's contentSchema).
-    5. Each single-or-batch array union (oneOf in requests, anyOf in answers) is a
-       component of its own, named below, referenced from the property; the
-       property keeps its description and examples, and loses its title.
-    """
-    spec: dict[str, Any] = copy.deepcopy(
-        json.loads((tooling.ROOT / commands.SPEC).read_text(encoding="utf-8"))
-    )
-    schemas: dict[str, Any] = spec["components"]["schemas"]
-    ref = "#/components/schemas/"
-
-    spec["servers"] = [
-        {"url": "http://127.0.0.1:8000", "description": "python -m service, default settings"}
-    ]
-
-    def doubles_and_comments(node: Any) -> None:
-        if isinstance(node, dict):
-            for key, value in node.items():
-                if key in {"description", "summary"} and isinstance(value, str):
-                    node[key] = value.replace("*/", "* /")
-                else:
-                    doubles_and_comments(value)
-            if node.get("type") == "number":
-                node.setdefault("format", "double")
-        elif isinstance(node, list):
-            for item in node:
-                doubles_and_comments(item)
-
-    doubles_and_comments(spec)
-
-    kept = ("description", "examples")
-    rotation_names = {
-        "QuaternionRotation",
-        "MatrixRotation",
-        "EulerRotation",
-        "AxisAngleRotation",
-        "RotationVectorRotation",
-    }
-    found: list[dict[str, Any]] = []
-
-    def is_rotation_union(node: Any) -> bool:
-        return (
-            isinstance(node, dict)
-            and "oneOf" in node
-            and {item.get("$ref", "").removeprefix(ref) for item in node["oneOf"]} == rotation_names
-        )
-
-    def refer_to_rotation(node: Any) -> Any:
-        if is_rotation_union(node):
-            found.append(node)
-            return {"$ref": f"{ref}Rotation", **{k: node[k] for k in kept if k in node}}
-        if isinstance(node, dict):
-            return {key: refer_to_rotation(value) for key, value in node.items()}
-        if isinstance(node, list):
-            return [refer_to_rotation(item) for item in node]
-        return node
-
-    spec["paths"] = refer_to_rotation(spec["paths"])
-    spec["components"]["schemas"] = schemas = refer_to_rotation(schemas)
-    assert found, "no inline rotation union left to replace"
-    first = found[0]
-    for union in found:
-        assert (union["oneOf"], union["discriminator"]) == (first["oneOf"], first["discriminator"])
-    schemas["Rotation"] = {
-        "title": "Rotation",
-        "description": "The rotation: exactly one representation, tagged by type.",
-        "oneOf": first["oneOf"],
-        "discriminator": first["discriminator"],
-    }
-
-    union_names = {
-        # Requests (oneOf; a batch has minItems 1).
-        ("AxisAngleRotation", "axis"): "Vector3OrBatch",
-        ("RotationVectorRotation", "vector"): "Vector3OrBatch",
-        ("ApplyRequest", "vectors"): "Vector3OrBatch",
-        ("AxisAngleRotation", "angle"): "NumberOrBatch",
-        ("EulerRotation", "angles"): "AnglesOrBatch",
-        ("MatrixRotation", "matrix"): "MatrixOrBatch",
-        ("QuaternionRotation", "wxyz"): "QuaternionOrBatch",
-        ("QuaternionRotation", "xyzw"): "QuaternionOrBatch",
-        ("QuaternionValue", "wxyz"): "QuaternionOrBatch",
-        ("QuaternionValue", "xyzw"): "QuaternionOrBatch",
-        # Answers (anyOf).
-        ("ApplyResponse", "vectors"): "Vector3OrBatchOut",
-        ("AxisAngleOut", "axis"): "Vector3OrBatchOut",
-        ("EulerOut", "angles"): "Vector3OrBatchOut",
-        ("RotationResult", "rotation_vector"): "Vector3OrBatchOut",
-        ("AxisAngleOut", "angle"): "NumberOrBatchOut",
-        ("NormResponse", "norm"): "NumberOrBatchOut",
-        ("EulerOut", "gimbal_lock"): "BooleanOrBatchOut",
-        ("RotationResult", "matrix"): "MatrixOrBatchOut",
-        ("QuaternionOut", "wxyz"): "QuaternionOrBatchOut",
-        ("QuaternionOut", "xyzw"): "QuaternionOrBatchOut",
-        ("QuaternionValueOut", "wxyz"): "QuaternionOrBatchOut",
-        ("QuaternionValueOut", "xyzw"): "QuaternionOrBatchOut",
-    }
-    unions: dict[str, dict[str, Any]] = {}
-    for (schema, name), component in union_names.items():
-        prop = schemas[schema]["properties"][name]
-        keyword = "oneOf" if "oneOf" in prop else "anyOf"
-        union = {keyword: prop[keyword]}
-        assert unions.setdefault(component, union) == union, f"{schema}.{name} != {component}"
-        schemas[schema]["properties"][name] = {
-            "$ref": f"{ref}{component}",
-            **{k: prop[k] for k in kept if k in prop},
-        }
-    for component, union in unions.items():
-        assert component not in schemas, component
-        schemas[component] = {"title": component, **union}
-
-    for schema_name, schema in schemas.items():
-        for name, prop in schema.get("properties", {}).items():
-            inline = {"oneOf", "anyOf"} & (prop.keys() | prop.get("items", {}).keys())
-            assert not inline, f"{schema_name}.{name} still has an inline {inline}"
-    return spec
-
-
-# ======================================================================================
-
-
 def generator_spec() -> str:
-    """The spec text the clients are generated from (see the module's docstring)."""
-    choice = os.environ.get(SPEC_VARIABLE, "fixed")
-    if choice == "checked-in":
-        return (tooling.ROOT / commands.SPEC).read_text(encoding="utf-8")
-    assert choice == "fixed", f"{SPEC_VARIABLE} is 'checked-in' or unset, not {choice!r}"
-    return json.dumps(_spec_for_generators(), indent=2, ensure_ascii=False) + "\n"
+    """The spec text the clients are generated from: the checked-in one, as it is."""
+    return (tooling.ROOT / commands.SPEC).read_text(encoding="utf-8")
 
 
 # --- the four clients ----------------------------------------------------------------
@@ -525,8 +383,9 @@ def _nodes(node: Any) -> list[dict[str, Any]]:
 
 
 def test_generator_spec_has_the_fixes() -> None:
-    """The spec the clients come from has the five fixes of ``_spec_for_generators``:
-    today through it; with ROTATION_GENERATOR_SPEC=checked-in, the team's fixed spec."""
+    """The spec has what every generator needs (contract v1.1): a ``servers`` entry, no
+    ``*/`` in a text (it ends a Go or Java comment), every number ``format: double``,
+    one ``Rotation`` component, and no inline union in a property (each is named)."""
     spec = json.loads(generator_spec())
     assert spec.get("servers"), "no servers entry"
     descriptions = [

@@ -12,7 +12,7 @@ from ..schemas.base import ResponseModel, StrictModel
 from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
 
 VECTOR = ItemArray("Vector3", (3,), "3 numbers [x, y, z]", "[x, y, z].")
-ANGLE = ItemArray("Angle", (), "a number", "An angle.")
+NUMBER = ItemArray("Number", (), "a number", "A number.")
 QUARTER = 1.5707963267948966
 
 
@@ -24,7 +24,7 @@ class AxisAngleRotation(StrictModel):
         description="The axis, normalised on input (norm >= 1e-12), or N of them.",
         examples=[[0, 0, 1]],
     )
-    angle: Annotated[Any, ANGLE] = Field(description="The angle, or N of them.", examples=[90])
+    angle: Annotated[Any, NUMBER] = Field(description="The angle, or N of them.", examples=[90])
     degrees: bool = Field(False, description=DEGREES_DESCRIPTION, examples=[True])
 
 
@@ -40,7 +40,7 @@ class AxisAngleOut(ResponseModel):
     axis: Annotated[Any, VECTOR] = Field(
         description="Unit axis; [1, 0, 0] for the identity.", examples=[[0, 0, 1]]
     )
-    angle: Annotated[Any, ANGLE] = Field(
+    angle: Annotated[Any, NUMBER] = Field(
         description="In [0, π] (or [0, 180] in degrees).", examples=[QUARTER]
     )
 

@@ -7,15 +7,21 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 from pydantic_core import PydanticCustomError
+from typing_extensions import TypeAliasType
 
 from ... import core
 from ...core.euler import FROM_EULER, TO_EULER
 from ..schemas.arrays import ANY_LENGTH, ItemArray, describe
 from ..schemas.base import ResponseModel, StrictModel
+from .axis_angle import VECTOR
 from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
 
 ANGLES = ItemArray("Angles", (ANY_LENGTH,), "one angle per letter", "One angle per letter.")
-EULER_ANGLES = ItemArray("EulerAngles", (3,), "3 angles", "The three angles, in order.")
+#: One flag, or N of them: a named component, as every single-or-batch value is.
+Flags = TypeAliasType(
+    "BooleanOrBatch",
+    Annotated[bool | list[bool], Field(description="One flag, or a batch of N.")],
+)
 FLAGS_DESCRIPTION = (
     "Middle angle within 1e-7 rad of its singular value; the third angle is 0 where it is "
     "singular to float64."
@@ -97,11 +103,11 @@ class EulerOut(ResponseModel):
 
     sequence: str = Field(description="The sequence, lower case.", examples=["zyx"])
     intrinsic: bool = Field(description="About the moving axes (true) or fixed.", examples=[True])
-    angles: Annotated[Any, EULER_ANGLES] = Field(
+    angles: Annotated[Any, VECTOR] = Field(
         description="First and third in (−π, π]; middle in [−π/2, π/2] (Tait–Bryan) or [0, π].",
         examples=[[1.5707963267948966, 0, 0]],
     )
-    gimbal_lock: bool | list[bool] = Field(description=FLAGS_DESCRIPTION, examples=[False])
+    gimbal_lock: Flags = Field(description=FLAGS_DESCRIPTION, examples=[False])
 
 
 def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:

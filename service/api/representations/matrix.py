@@ -12,7 +12,7 @@ from ..schemas.base import StrictModel
 from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
 
 MATRIX = ItemArray(
-    "Matrix3",
+    "Matrix",
     (3, 3),
     "3 rows of 3 numbers",
     "A rotation matrix by rows: [[r11, r12, r13], [r21, r22, r23], [r31, r32, r33]].",

@@ -12,8 +12,13 @@ from ..schemas.arrays import ItemArray
 from ..schemas.base import Omittable, ResponseModel, StrictModel
 from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
 
-WXYZ = ItemArray("Wxyz", (4,), "4 numbers [w, x, y, z]", "[w, x, y, z]: scalar first.")
-XYZW = ItemArray("Xyzw", (4,), "4 numbers [x, y, z, w]", "[x, y, z, w]: scalar last.")
+QUATERNION = ItemArray(
+    "Quaternion",
+    (4,),
+    "4 numbers",
+    "A quaternion: [w, x, y, z] under wxyz (scalar first), [x, y, z, w] under xyzw.",
+    expected_in=(("wxyz", "4 numbers [w, x, y, z]"), ("xyzw", "4 numbers [x, y, z, w]")),
+)
 HALF = 0.7071067811865476
 _ORDERS = "wxyz: [w, x, y, z] or xyzw: [x, y, z, w]"
 
@@ -68,12 +73,12 @@ class QuaternionRotation(StrictModel):
     """A rotation as a quaternion, normalised on input (norm >= 1e-12)."""
 
     type: Literal["quaternion"] = Field(description=TYPE_DESCRIPTION, examples=["quaternion"])
-    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
+    wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None,
         description="[w, x, y, z] (scalar first), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[HALF, 0, 0, HALF]],
     )
-    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
+    xyzw: Omittable[Annotated[Any, QUATERNION]] = Field(
         None,
         description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[0, 0, HALF, HALF]],
@@ -109,10 +114,10 @@ class QuaternionOut(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
 
-    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
+    wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[HALF, 0, 0, HALF]]
     )
-    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
+    xyzw: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[x, y, z, w], or N.", examples=[[0, 0, HALF, HALF]]
     )
 

@@ -47,6 +47,12 @@ class ItemArray:
     shape: tuple[int | None, ...]
     expected: str
     description: str
+    #: Fields whose items are written otherwise (a quaternion's wxyz and xyzw: one type
+    #: in SDKs, two orders in words), as (field name, expected) pairs.
+    expected_in: tuple[tuple[str, str], ...] = ()
+
+    def expected_for(self, field: str | None) -> str:
+        return dict(self.expected_in).get(field or "", self.expected)
 
     @property
     def depth(self) -> int:
@@ -60,15 +66,15 @@ class ItemArray:
         sizes = ["k" if n is None else str(n) for n in self.shape]
         return " × ".join(["N", *sizes])
 
-    def error(self, got: str, where: tuple[int, ...] = ()) -> PydanticCustomError:
-        """The one error of a wrong array (``where``: inside it, for a wrong value)."""
+    def error(self, got: str, field: str | None = None) -> PydanticCustomError:
+        """The one error of a wrong array, at the array's own pointer."""
         return PydanticCustomError(
             "array_shape",
             "expected {expected} or a batch of {batch}, got {got}",
-            {"expected": self.expected, "batch": self.batch_text(), "got": got, "where": where},
+            {"expected": self.expected_for(field), "batch": self.batch_text(), "got": got},
         )
 
-    def checked(self, array: np.ndarray) -> np.ndarray:
+    def checked(self, array: np.ndarray, field: str) -> np.ndarray:
         """``array`` (from a .npy body) if it is an item or a batch of items, all finite;
         else :class:`~service.core.InvalidValueError`, as for a JSON array."""
         fixed = tuple(n for n in self.shape if n is not None)
@@ -82,7 +88,7 @@ class ItemArray:
                 else (shape if array.ndim == 0 else f"a {shape} array")
             )
             raise InvalidValueError(
-                f"expected {self.expected} or a batch of {self.batch_text()}, got {got}"
+                f"expected {self.expected_for(field)} or a batch of {self.batch_text()}, got {got}"
             )
         finite = np.isfinite(array)
         if not finite.all():
@@ -104,7 +110,7 @@ class ItemArray:
     def __get_pydantic_core_schema__(self, source: Any, handler: GetCoreSchemaHandler) -> Any:
         """A field annotated ``Annotated[Any, item]`` validates as :func:`validator` says,
         and is documented by the named component ``<name>OrBatch``."""
-        return core_schema.no_info_plain_validator_function(
+        return core_schema.with_info_plain_validator_function(
             validator(self),
             ref=f"{self.name}OrBatch",
             metadata={"pydantic_js_functions": [lambda _schema, _handler: self.schema()]},
@@ -224,14 +230,14 @@ def _number_error(value: Any, shape: tuple[int | None, ...]) -> PydanticCustomEr
     )
 
 
-def _rows_error(item: ItemArray, rows: list[Any]) -> PydanticCustomError:
+def _rows_error(item: ItemArray, rows: list[Any], field: str | None) -> PydanticCustomError:
     """The error of a batch some item of which does not nest as an item."""
     for index, row in enumerate(rows):
         if not _matches(row, item.shape):
             if index == 0:
-                return item.error(describe(rows))
-            return item.error(f"a batch whose item {index} is {describe(row)}")
-    return item.error("a batch of items of different lengths")
+                return item.error(describe(rows), field)
+            return item.error(f"a batch whose item {index} is {describe(row)}", field)
+    return item.error("a batch of items of different lengths", field)
 
 
 def _as_single(value: Any) -> Any:
@@ -243,7 +249,8 @@ def _as_single(value: Any) -> Any:
 def validator(item: ItemArray) -> Any:
     """The validation of one batchable field of items ``item`` (see the module docstring)."""
 
-    def validate(value: Any) -> Any:
+    def validate(value: Any, info: core_schema.ValidationInfo) -> Any:
+        field = info.field_name
         if isinstance(value, np.ndarray):
             return value  # parsed apart from the model (service.wire.json_arrays, .npy)
         node = value
@@ -253,11 +260,11 @@ def validator(item: ItemArray) -> Any:
         rows = value if batched else [value]
         leaves = _leaves(rows, item.shape)
         if leaves is None:
-            raise _rows_error(item, rows) if batched else item.error(describe(value))
+            raise _rows_error(item, rows, field) if batched else item.error(describe(value), field)
         shape = (ANY_LENGTH, *item.shape) if batched else item.shape
         kinds = set(map(type, leaves))
         if list in kinds:  # nested deeper than an item
-            raise item.error(describe(value))
+            raise item.error(describe(value), field)
         if kinds - {float, int}:
             raise _number_error(value, shape)
         try:

@@ -10,12 +10,12 @@ from typing import Annotated, Any
 from pydantic import ConfigDict, Field, ValidationError, model_validator
 from pydantic.config import JsonDict
 
-from ..representations.quaternion import WXYZ, XYZW, one_order
+from ..representations.quaternion import QUATERNION, one_order
 from .arrays import ItemArray
 from .base import Omittable, ResponseModel, StrictModel
 from .rotations import QuaternionOrder
 
-NORMS = ItemArray("Norm", (), "a number", "A norm |q|.")
+NORMS = ItemArray("Number", (), "a number", "A number.")
 OrderField = Annotated[
     QuaternionOrder,
     Field(
@@ -28,12 +28,12 @@ OrderField = Annotated[
 class QuaternionValue(StrictModel):
     """A quaternion (or N of them): exactly one of the keys."""
 
-    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
+    wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None,
         description="[w, x, y, z] (scalar first), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[1, 2, 3, 4]],
     )
-    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
+    xyzw: Omittable[Annotated[Any, QUATERNION]] = Field(
         None,
         description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[2, 3, 4, 1]],
@@ -137,10 +137,10 @@ class QuaternionValueOut(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
 
-    wxyz: Omittable[Annotated[Any, WXYZ]] = Field(
+    wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[0, 0, 0, 1]]
     )
-    xyzw: Omittable[Annotated[Any, XYZW]] = Field(
+    xyzw: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[x, y, z, w], or N.", examples=[[0, 0, 1, 0]]
     )
 
