@@ -18,7 +18,7 @@ from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Represen
 
 ANGLES = ItemArray("Angles", (ANY_LENGTH,), "one angle per letter", "One angle per letter.")
 #: One flag, or N of them: a named component, as every single-or-batch value is.
-Flags = TypeAliasType(
+BooleanOrBatch = TypeAliasType(
     "BooleanOrBatch",
     Annotated[bool | list[bool], Field(description="One flag, or a batch of N.")],
 )
@@ -107,7 +107,7 @@ class EulerOut(ResponseModel):
         description="First and third in (−π, π]; middle in [−π/2, π/2] (Tait–Bryan) or [0, π].",
         examples=[[1.5707963267948966, 0, 0]],
     )
-    gimbal_lock: Flags = Field(description=FLAGS_DESCRIPTION, examples=[False])
+    gimbal_lock: BooleanOrBatch = Field(description=FLAGS_DESCRIPTION, examples=[False])
 
 
 def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
