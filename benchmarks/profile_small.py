@@ -33,11 +33,14 @@ import run as benchmark  # benchmarks/run.py: the server, the load generators
 # (layer, file path prefixes), innermost first: the first layer a frame's file
 # starts with names it.
 LAYERS = [
-    ("service core: the numpy math (service/core)", ("service/core/",)),
-    ("service adapters: schema to core to answer", ("service/adapters.py",)),
+    ("service core: the math (service/core)", ("service/core/",)),
+    (
+        "service API: representations, operations (service/api)",
+        ("service/api/representations/", "service/api/operations/", "service/api/rotations.py"),
+    ),
     ("request validation (pydantic)", ("pydantic/", "pydantic_core/")),
     ("JSON answer (orjson) and response object", ("orjson", "starlette/responses.py")),
-    ("service HTTP layer (http_io, routes, errors)", ("service/",)),
+    ("service HTTP layer (endpoint, validation, wire)", ("service/",)),
     ("FastAPI and Starlette: routing, middleware", ("fastapi/", "starlette/", "anyio/")),
     ("uvicorn and h11: HTTP/1.1 parsing and writing", ("uvicorn/", "h11/")),
     ("asyncio: event loop and socket I/O", ("asyncio/", "selectors.py", "socket.py")),

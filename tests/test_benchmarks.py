@@ -54,11 +54,11 @@ def test_listening_sockets_counts_the_listeners_of_a_port() -> None:
         assert benchmark.listening_sockets(port) == 1
 
 
-OUTER = "main (service/__main__.py:80);run (uvicorn/main.py:655)"
+OUTER = "main (service/runtime/serve.py:80);run (uvicorn/main.py:655)"
 RAW = "\n".join(
     [
-        f"{OUTER};handle (service/http_io.py:10);apply (service/core/single.py:385) 6",
-        f"{OUTER};handle (service/http_io.py:10);model_validate_json (pydantic/main.py:700) 3",
+        f"{OUTER};handle (service/api/endpoint.py:10);apply (service/core/operations.py:385) 6",
+        f"{OUTER};handle (service/api/endpoint.py:10);model_validate_json (pydantic/main.py:700) 3",
         f"{OUTER};write (asyncio/selector_events.py:1) 1",
     ]
 )
@@ -68,18 +68,19 @@ def test_a_sample_counts_for_its_innermost_layer() -> None:
     total, layers, functions = profile_small.summarise(RAW)
     assert total == 10
     assert layers == {
-        "service core: the numpy math (service/core)": 6,
+        "service core: the math (service/core)": 6,
         "request validation (pydantic)": 3,
         "asyncio: event loop and socket I/O": 1,
     }
-    assert functions["apply (service/core/single.py)"] == 6
+    assert functions["apply (service/core/operations.py)"] == 6
 
 
 @pytest.mark.parametrize(
     ("file", "layer"),
     [
-        ("service/adapters.py", "service adapters: schema to core to answer"),
-        ("service/http_io.py", "service HTTP layer (http_io, routes, errors)"),
+        ("service/api/rotations.py", "service API: representations, operations (service/api)"),
+        ("service/api/endpoint.py", "service HTTP layer (endpoint, validation, wire)"),
+        ("service/wire/body.py", "service HTTP layer (endpoint, validation, wire)"),
         ("h11/_connection.py", "uvicorn and h11: HTTP/1.1 parsing and writing"),
         ("starlette/routing.py", "FastAPI and Starlette: routing, middleware"),
         ("starlette/responses.py", "JSON answer (orjson) and response object"),

@@ -69,7 +69,20 @@ def one_order(data: Any, validated: Any, error: ValidationError | None, title: s
     return validated
 
 
-class QuaternionRotation(StrictModel):
+class OneOrder(StrictModel):
+    """A model holding a quaternion under exactly one of ``wxyz`` and ``xyzw``."""
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _exactly_one_order(cls, data: Any, handler: Any) -> Any:
+        try:
+            validated = handler(data)
+        except ValidationError as error:
+            return one_order(data, None, error, cls.__name__)
+        return one_order(data, validated, None, cls.__name__)
+
+
+class QuaternionRotation(OneOrder):
     """A rotation as a quaternion, normalised on input (norm >= 1e-12)."""
 
     type: Literal["quaternion"] = Field(description=TYPE_DESCRIPTION, examples=["quaternion"])
@@ -92,15 +105,6 @@ class QuaternionRotation(StrictModel):
             "maxProperties": 2,
         }
     )
-
-    @model_validator(mode="wrap")
-    @classmethod
-    def _exactly_one_order(cls, data: Any, handler: Any) -> Any:
-        try:
-            validated = handler(data)
-        except ValidationError as error:
-            return one_order(data, None, error, cls.__name__)
-        return one_order(data, validated, None, cls.__name__)
 
 
 def _to_quaternion(rotation: QuaternionRotation, run: Run, passive: bool) -> Any:

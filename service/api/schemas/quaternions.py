@@ -7,10 +7,10 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import ConfigDict, Field, ValidationError, model_validator
+from pydantic import ConfigDict, Field
 from pydantic.config import JsonDict
 
-from ..representations.quaternion import QUATERNION, one_order
+from ..representations.quaternion import QUATERNION, OneOrder
 from .arrays import ItemArray
 from .base import Omittable, ResponseModel, StrictModel
 from .rotations import QuaternionOrder
@@ -25,7 +25,7 @@ OrderField = Annotated[
 ]
 
 
-class QuaternionValue(StrictModel):
+class QuaternionValue(OneOrder):
     """A quaternion (or N of them): exactly one of the keys."""
 
     wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
@@ -38,15 +38,6 @@ class QuaternionValue(StrictModel):
         description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[2, 3, 4, 1]],
     )
-
-    @model_validator(mode="wrap")
-    @classmethod
-    def _exactly_one_order(cls, data: Any, handler: Any) -> Any:
-        try:
-            validated = handler(data)
-        except ValidationError as error:
-            return one_order(data, None, error, cls.__name__)
-        return one_order(data, validated, None, cls.__name__)
 
     # "Exactly one of the keys" in the schema's terms.
     model_config = ConfigDict(

@@ -11,8 +11,8 @@ import pytest
 
 from service.app import create_app
 from service.runtime.settings import Settings
-from tests.http import CheckedClient, ok, problem
-from tests.http.conftest import (
+from tests.api import CheckedClient, ok, problem
+from tests.api.conftest import (
     DEFAULT_MAX_BATCH,
     DEFAULT_MAX_BODY_BYTES,
     SMALL_MAX_BATCH,

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from tests.http import (
+from tests.api import (
     angle_range_ok,
     as_list,
     assert_canonical,

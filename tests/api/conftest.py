@@ -8,7 +8,7 @@ import pytest
 
 from service.app import create_app
 from service.runtime.settings import Settings
-from tests.http import CheckedClient
+from tests.api import CheckedClient
 
 DEFAULT_MAX_BATCH = 1_000_000
 DEFAULT_MAX_BODY_BYTES = 64 * 1024 * 1024

@@ -6,7 +6,7 @@ would render nothing. The rendered DOM must show every operation of the
 spec. The screenshot linked from the README, docs/swagger-ui.png, is taken
 by the same test; refresh it with::
 
-    UPDATE_DOCS_SCREENSHOT=1 .venv/bin/python -m pytest tests/test_docs_ui.py
+    UPDATE_DOCS_SCREENSHOT=1 .venv/bin/python -m pytest tests/docs/test_docs_ui.py
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Every error status (400, 415, 422; 413 is in test_limits) with its RFC 9457 body.
 
-:func:`tests.http.problem` checks each answer: ``application/problem+json``,
+:func:`tests.api.problem` checks each answer: ``application/problem+json``,
 ``status`` equal to the HTTP status, ``type``/``title``/``detail`` present and,
 on 422, a non-empty ``errors[]`` whose pointers are RFC 6901 pointers into the
 request that was sent.
@@ -17,7 +17,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tests.http import QUATERNION_ENDPOINTS, ROTATION_ENDPOINTS, ok, pointers, problem
+from tests.api import QUATERNION_ENDPOINTS, ROTATION_ENDPOINTS, ok, pointers, problem, resolves
 
 Q = {"type": "quaternion", "wxyz": [1, 0, 0, 0]}
 QV = {"wxyz": [1, 2, 3, 4]}
@@ -825,3 +825,42 @@ def test_fuzz_mutated_valid_bodies(client: Any, path: str, data: st.DataObject) 
         container, key = data.draw(st.sampled_from(places))
         container[key] = data.draw(documents)
     _assert_well_answered(client, path, document)
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "at"),
+    [
+        ("/v1/rotations/convert", {"rotation": {"type": "quaternion", "w": 1, "x": 0, "y": 0,
+                                                "z": 0}}, "/rotation"),
+        ("/v1/quaternions/norm", {"quaternion": {"w": 1, "x": 0, "y": 0, "z": 0}}, "/quaternion"),
+    ],
+)  # fmt: skip
+def test_a_quaternion_by_component_names_hears_what_is_expected(
+    client: Any, path: str, body: dict[str, Any], at: str
+) -> None:
+    response = client.post(path, json=body)
+    assert response.status_code == 422
+    errors = {error["pointer"]: error["detail"] for error in response.json()["errors"]}
+    expected = "wxyz: [w, x, y, z] or xyzw: [x, y, z, w]"
+    assert errors[f"{at}/wxyz"] == f"required: {expected}"
+    for name in "wxyz":
+        assert (
+            errors[f"{at}/{name}"] == f"unknown field '{name}': a quaternion is given as {expected}"
+        )
+
+
+def test_no_pointer_names_a_union_tag_or_a_place_past_the_end(client: Any) -> None:
+    bodies = [
+        {"rotation": {"type": "quaternion", "wxyz": {}}},
+        {"rotation": {"type": "quaternion", "wxyz": [[[1, 0, 0, 0]]]}},
+        {"rotation": {"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0]]}},
+        {"rotation": {"type": "euler", "sequence": "zyx", "angles": [[1, 2, 3], [1]]}},
+        {"rotation": {"type": "axis_angle", "axis": [0, 0], "angle": [1, 2]}},
+    ]
+    for body in bodies:
+        response = client.post("/v1/rotations/convert", json=body)
+        assert response.status_code == 422
+        for error in response.json()["errors"]:
+            parts = error["pointer"].split("/")
+            assert not {"single", "batch"} & set(parts), error
+            assert resolves(error["pointer"], body) or parts[-1] in ("intrinsic", "wxyz"), error

@@ -26,7 +26,7 @@ from service.runtime.listeners import ReusePortListener, balances_connections, r
 from service.runtime.logging_json import uvicorn_log_config
 from tests.live_server import free_port, kill_process_group, start_service, wait_ready
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 STARTUP_FAILURE = 3  # uvicorn's exit code when the server cannot start
 
 pytestmark = pytest.mark.skipif(
@@ -235,8 +235,8 @@ def test_the_supervisor_exits_with_the_startup_failure_code_when_a_worker_fails(
         "import uvicorn; from service.runtime.serve import serve_balanced;"
         "from service.runtime.logging_json import uvicorn_log_config;"
         "log = uvicorn_log_config('info');"
-        "serve_balanced(uvicorn.Config('tests.test_listeners:failing_app', host='127.0.0.1',"
-        " port=0, workers=2, log_config=log), log)"
+        "serve_balanced(uvicorn.Config('tests.runtime.test_listeners:failing_app',"
+        " host='127.0.0.1', port=0, workers=2, log_config=log), log)"
     )
     done = subprocess.run(
         [sys.executable, "-c", serve], cwd=ROOT, capture_output=True, text=True, timeout=120

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from tests.http import assert_canonical, assert_same_rotation, check_response, ok, problem
+from tests.api import assert_canonical, assert_same_rotation, check_response, ok, problem
 from tests.live_server import running_server
 
 #: Limits given to the server through its environment.

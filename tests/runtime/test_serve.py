@@ -34,7 +34,7 @@ from service.runtime.logging_json import (
 from service.runtime.settings import Settings
 from tests.live_server import free_port, kill_process_group, start_service, wait_ready
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 CONVERT = "/v1/rotations/convert"
 QUARTER_TURN = {"rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 1.5707963267948966}}
 

@@ -55,3 +55,34 @@ def test_every_model_and_field_documents_itself() -> None:
             if "requestBody" in operation:
                 ref = operation["requestBody"]["content"]["application/json"]["schema"]["$ref"]
                 assert "examples" in schemas[ref.rsplit("/", 1)[-1]], (path, "request example")
+
+
+def _nodes(node: object) -> list[dict[str, object]]:
+    if isinstance(node, dict):
+        return [node] + [found for value in node.values() for found in _nodes(value)]
+    if isinstance(node, list):
+        return [found for item in node for found in _nodes(item)]
+    return []
+
+
+def test_the_spec_compiles_with_the_common_generators() -> None:
+    """Contract v1.1: every number format double (generators otherwise pick float32 or
+    decimals), no '*/' in a text (it ends a Go or Java comment), one Rotation component
+    referenced everywhere, a servers entry."""
+    spec = json.loads(SPEC_PATH.read_text(encoding="utf-8"))
+    numbers = [node for node in _nodes(spec) if node.get("type") == "number"]
+    assert numbers
+    assert [n for n in numbers if n.get("format") != "double"] == []
+    texts = [v for node in _nodes(spec) for v in node.values() if isinstance(v, str)]
+    assert [text for text in texts if "*/" in text] == []
+    assert spec["servers"]
+    schemas = spec["components"]["schemas"]
+    rotation_ref = {"$ref": "#/components/schemas/Rotation"}
+    assert schemas["ComposeRequest"]["properties"]["rotations"]["items"] == rotation_ref
+    assert [n for n in _nodes(spec) if "discriminator" in n] == [schemas["Rotation"]]
+
+
+def test_the_description_is_the_conventions_page() -> None:
+    spec = json.loads(SPEC_PATH.read_text(encoding="utf-8"))
+    page = (SPEC_PATH.parents[1] / "docs" / "conventions.md").read_text(encoding="utf-8")
+    assert spec["info"]["description"] == page

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tests.http import as_list, ok, problem, random_quaternions
+from tests.api import as_list, ok, problem, random_quaternions
 
 ONE = [1, 0, 0, 0]
 QI, QJ, QK = [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]
