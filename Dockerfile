@@ -26,8 +26,12 @@ RUN python3 -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.tom
     && /opt/venv/bin/python -c "import fastapi, numpy, orjson, pydantic_settings, uvicorn"
 # The code is served from /app (not installed as a package): no build backend
 # needed, and its bytecode compiled here, since the runtime cannot write it.
+# service/api/conventions.md links to docs/conventions.md (the spec's description);
+# the image holds the page itself in its place.
 COPY service /app/service
-RUN /opt/venv/bin/python -m compileall -q /app/service
+COPY docs/conventions.md /src/conventions.md
+RUN cp --remove-destination /src/conventions.md /app/service/api/conventions.md \
+    && /opt/venv/bin/python -m compileall -q /app/service
 
 # --- runtime: the base, the virtual environment, the code; no pip, no compiler --
 FROM ${BASE_IMAGE}

@@ -158,6 +158,7 @@ ok "/app holds only service/ (.dockerignore), no pip in the runtime venv"
 step "rebuild after a code change: the dependency layer must come from the cache"
 mkdir -p "$WORK/context"
 cp -r "$REPO/Dockerfile" "$REPO/.dockerignore" "$REPO/pyproject.toml" "$REPO/service" "$WORK/context/"
+mkdir -p "$WORK/context/docs" && cp "$REPO/docs/conventions.md" "$WORK/context/docs/"
 echo "# a code change" >>"$WORK/context/service/__init__.py"
 build "$WORK/context" "$WORK/rebuild.log"
 grep -A1 -E 'STEP [0-9]+/[0-9]+: RUN python3 -c "import tomllib' "$WORK/rebuild.log" | grep -q 'Using cache' \
@@ -190,7 +191,10 @@ check_json "GET /ready" "$(curl -fsS "$URL/ready")" 'b == {"status": "ready"}'
 check_json "POST /v1/rotations/convert (90 deg about z)" "$(curl -fsS "$URL/v1/rotations/convert" \
     -H 'Content-Type: application/json' \
     -d '{"rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90, "degrees": true}, "output": {"include": ["quaternion", "euler"], "degrees": true}}')" \
-    'abs(b["rotation"]["quaternion"]["wxyz"][0] - 0.5 ** 0.5) < 1e-15 and b["rotation"]["euler"]["angles"] == [90.0, 0.0, 0.0]'
+    'b["rotation"]["quaternion"]["wxyz"] == [0.5 ** 0.5, 0.0, 0.0, 0.5 ** 0.5] and b["rotation"]["euler"]["angles"] == [90.0, 0.0, 0.0]'
+check_json "GET /openapi.json: the conventions page is its description" \
+    "$(curl -fsS "$URL/openapi.json" | python3 -c 'import json, sys; print(json.dumps(json.load(sys.stdin)["info"]["description"]))')" \
+    "b == open('$REPO/docs/conventions.md', encoding='utf-8').read()"
 check_json "POST with a zero quaternion (problem+json)" "$(curl -sS "$URL/v1/rotations/convert" \
     -H 'Content-Type: application/json' -d '{"rotation": {"type": "quaternion", "wxyz": [0, 0, 0, 0]}}')" \
     'b["status"] == 422 and b["errors"][0]["pointer"] == "/rotation/wxyz"'
