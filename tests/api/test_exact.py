@@ -177,3 +177,15 @@ def test_an_exact_rotation_matrix_converts_exactly(client: Any) -> None:
                 assert w == 0.0
             else:
                 assert w == abs(v["xyz".index(axis)])
+
+
+def test_whole_degrees_read_back_as_docs_conventions_says(client: Any) -> None:
+    """docs/conventions.md: every whole degree from 0 to 180 but 61° and 119° reads back
+    bit for bit (about each axis, as a batch)."""
+    angles = [float(a) for a in range(181)]
+    for axis in "xyz":
+        rotation = {"type": "axis_angle", "axis": AXES[axis], "angle": angles, "degrees": True}
+        body = {"rotation": rotation, "output": {"include": ["axis_angle"], "degrees": True}}
+        result = ok(client.post("/v1/rotations/convert", json=body))["rotation"]
+        read = result["axis_angle"]["angle"]
+        assert [a for a, b in zip(angles, read, strict=True) if a != b] == [61.0, 119.0]
