@@ -240,10 +240,26 @@ def _rows_error(item: ItemArray, rows: list[Any], field: str | None) -> Pydantic
     return item.error("a batch of items of different lengths", field)
 
 
-def _as_single(value: Any) -> Any:
-    if isinstance(value, list):
-        return tuple(_as_single(part) for part in value)
-    return float(value)
+def _single(value: Any, shape: tuple[int | None, ...]) -> Any:
+    """One item as (nested) tuples of finite floats, or None if it is not a clean one.
+
+    The common case of a small request, in plain Python: no numpy call for 4 numbers.
+    """
+    if not shape:
+        kind = type(value)
+        if kind is float:
+            return value if math.isfinite(value) else None
+        if kind is int:
+            try:
+                return float(value)
+            except OverflowError:
+                return None
+        return None
+    size = shape[0]
+    if type(value) is not list or (len(value) != size if size is not None else not value):
+        return None
+    parts = tuple(_single(part, shape[1:]) for part in value)
+    return None if None in parts else parts
 
 
 def validator(item: ItemArray) -> Any:
@@ -257,6 +273,10 @@ def validator(item: ItemArray) -> Any:
         for _ in range(item.depth):
             node = node[0] if isinstance(node, list) and node else None
         batched = isinstance(node, list) or (isinstance(value, list) and not value)
+        if not batched:
+            single = _single(value, item.shape)
+            if single is not None:
+                return single
         rows = value if batched else [value]
         leaves = _leaves(rows, item.shape)
         if leaves is None:
@@ -271,10 +291,8 @@ def validator(item: ItemArray) -> Any:
             array = np.array(leaves, dtype=np.float64)
         except OverflowError:  # an integer beyond float64
             raise _number_error(value, shape) from None
-        if not np.isfinite(array).all():  # a number beyond float64, read as infinity
+        if not batched or not np.isfinite(array).all():  # a number beyond float64
             raise _number_error(value, shape)
-        if not batched:
-            return _as_single(value)
         sizes = [len(rows)]
         node = rows[0] if rows else None
         for size in item.shape:
