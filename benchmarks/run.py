@@ -18,8 +18,11 @@ does not start), never because a target was missed.
 
 Targets (2 cores, one worker unless said):
 
-- small calls: req/s of a single-rotation convert (default outputs) and of a
-  single-vector apply, each >= 0.70 of the same server's GET /health req/s;
+- small calls: req/s of a single-rotation convert (default outputs) >= 1.3 x
+  a plain FastAPI ``async def`` GET on stock uvicorn (h11, asyncio; the
+  floor, benchmarks/floor_app.py, which this script starts too), and >= 0.85
+  of the same server's GET /health; a single-vector apply >= 0.70 of
+  GET /health;
 - apply of 1e6 vectors as JSON, end to end, <= 1.5 x the same work done
   plainly in this process (orjson parse, to numpy, rotate, orjson serialise);
   the server's peak memory growth <= 8 x the body;
@@ -129,12 +132,21 @@ def listening_sockets(port: int) -> int | None:
 
 @dataclass
 class Server:
-    """``python -m service`` on a free loopback port, with ROTATION_WORKERS=workers."""
+    """``python -m service`` on a free loopback port, with ROTATION_WORKERS=workers;
+    with ``floor``, benchmarks/floor_app.py on stock uvicorn instead."""
 
     workers: int = 1
     port: int = field(default_factory=free_port)
     process: subprocess.Popen[bytes] | None = None
     log: Any = None
+    floor: bool = False
+
+    def command(self) -> list[str]:
+        if self.floor:
+            return [sys.executable, "-m", "uvicorn", "floor_app:app", "--host", HOST,
+                    "--port", str(self.port), "--http", "h11", "--loop", "asyncio",
+                    "--log-level", "warning", "--no-access-log"]  # fmt: skip
+        return [sys.executable, "-m", "service"]
 
     def __enter__(self) -> Server:
         env = {
@@ -146,8 +158,8 @@ class Server:
         }
         self.log = tempfile.TemporaryFile()
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "service"],
-            cwd=ROOT,
+            self.command(),
+            cwd=ROOT / "benchmarks" if self.floor else ROOT,
             env=env,
             stdout=self.log,
             stderr=subprocess.STDOUT,
@@ -395,27 +407,37 @@ def median_ratio(pairs: list[tuple[float, float]]) -> float:
     return statistics.median(a / b for a, b in pairs)
 
 
+#: (call, compared with, goal) of the small-call rows.
+SMALL_TARGETS = (
+    ("convert", "floor", 1.3),
+    ("convert", "health", 0.85),
+    ("apply", "health", 0.70),
+)
+SMALL_NAMES = {"floor": "plain FastAPI GET, stock uvicorn", "health": "GET /health"}
+
+
 def small_calls(run: Run, drive: Callable[..., Load], rounds: int, seconds: float) -> None:
-    with Server(workers=1) as server:
+    with Server(workers=1) as server, Server(floor=True) as floor:
         check_small_answers(server.port)
-        for call in SMALL_CALLS:  # warm up
-            drive(server.port, call, 1.0, 32)
-        rates: dict[str, list[float]] = {call: [] for call in SMALL_CALLS}
+        sides = [(call, server.port) for call in SMALL_CALLS] + [("floor", floor.port)]
+        for call, port in sides:  # warm up
+            drive(port, "health" if call == "floor" else call, 1.0, 32)
+        rates: dict[str, list[float]] = {call: [] for call, _ in sides}
         for _ in range(rounds):
-            for call in SMALL_CALLS:
-                load = drive(server.port, call, seconds, 32)
+            for call, port in sides:
+                load = drive(port, "health" if call == "floor" else call, seconds, 32)
                 rates[call].append(load.requests_per_second)
                 run.errors += load.errors
-    for call in ("convert", "apply"):
-        ratio = median_ratio(list(zip(rates[call], rates["health"], strict=True)))
+    for call, base, goal in SMALL_TARGETS:
+        ratio = median_ratio(list(zip(rates[call], rates[base], strict=True)))
         run.rows.append(
             Row(
-                f"small {call} vs GET /health",
+                f"small {call} vs {SMALL_NAMES[base]}",
                 f"{statistics.median(rates[call]):,.0f} vs "
-                f"{statistics.median(rates['health']):,.0f} req/s",
-                ">= 0.70",
+                f"{statistics.median(rates[base]):,.0f} req/s",
+                f">= {goal:.2f}",
                 ratio,
-                ratio >= 0.70,
+                ratio >= goal,
             )
         )
     run.notes.append(

@@ -19,6 +19,14 @@ import httpx
 ROOT = Path(__file__).resolve().parent.parent
 
 
+#: The HTTP stacks the service can serve on (ROTATION_HTTP, ROTATION_LOOP): the
+#: production one and uvicorn's pure-Python one. Live tests of HTTP edge cases run on both.
+STACKS = {
+    "httptools": {"ROTATION_HTTP": "httptools", "ROTATION_LOOP": "uvloop"},
+    "h11": {"ROTATION_HTTP": "h11", "ROTATION_LOOP": "asyncio"},
+}
+
+
 def kill_process_group(process: subprocess.Popen[Any]) -> None:
     """SIGKILL a server started with ``start_new_session=True`` and every process it
     started (uvicorn's workers): killing the supervisor alone leaves its workers
@@ -28,7 +36,7 @@ def kill_process_group(process: subprocess.Popen[Any]) -> None:
     process.communicate(timeout=30)
 
 
-def start_service(port: int, workers: int) -> subprocess.Popen[str]:
+def start_service(port: int, workers: int, stack: str = "httptools") -> subprocess.Popen[str]:
     """``python -m service`` on 127.0.0.1:port, its JSON log lines on its stdout pipe.
 
     No ROTATION_* variable of the caller's environment leaks in. It runs in a
@@ -38,6 +46,7 @@ def start_service(port: int, workers: int) -> subprocess.Popen[str]:
         **{k: v for k, v in os.environ.items() if not k.startswith("ROTATION_")},
         "ROTATION_PORT": str(port),
         "ROTATION_WORKERS": str(workers),
+        **STACKS[stack],
     }
     return subprocess.Popen(
         [sys.executable, "-m", "service"],
@@ -71,15 +80,26 @@ def free_port() -> int:
 
 
 @contextmanager
-def running_server(env: dict[str, str] | None = None, timeout: float = 30.0) -> Iterator[str]:
-    """Start ``python -m uvicorn service.app:app``; yield its base URL; stop it after."""
+def running_server(
+    env: dict[str, str] | None = None, timeout: float = 30.0, stack: str = "httptools"
+) -> Iterator[str]:
+    """Start ``python -m service`` (one worker, on ``stack``); yield its base URL; stop it
+    after."""
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     # Logs go to a file, not a pipe: a pipe nobody reads fills up and stalls the server.
     with tempfile.TemporaryFile() as log:
         process = subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", "service.app:app", "--port", str(port)],
-            env={**os.environ, **(env or {})},
+            [sys.executable, "-m", "service"],
+            cwd=ROOT,
+            env={
+                **os.environ,
+                "ROTATION_PORT": str(port),
+                "ROTATION_WORKERS": "1",
+                "ROTATION_LOG_LEVEL": "warning",
+                **STACKS[stack],
+                **(env or {}),
+            },
             stdout=log,
             stderr=subprocess.STDOUT,
         )
@@ -103,12 +123,12 @@ def _wait_for_health(
         if process.poll() is not None:
             log.seek(0)
             output = log.read().decode(errors="replace")
-            raise RuntimeError(f"uvicorn exited with {process.returncode}: {output}")
+            raise RuntimeError(f"the server exited with {process.returncode}: {output}")
         try:
             if httpx.get(f"{base}/health", timeout=1.0).status_code == 200:
                 return
         except httpx.HTTPError:
             pass
         if time.monotonic() > deadline:
-            raise RuntimeError(f"uvicorn did not answer /health within {timeout} s")
+            raise RuntimeError(f"the server did not answer /health within {timeout} s")
         time.sleep(0.1)

@@ -33,6 +33,7 @@ def test_the_benchmark_measures_every_target_and_exits_zero(tmp_path: Path) -> N
     assert report["errors"] == []
     targets = [row["target"] for row in report["rows"]]
     assert targets == [
+        "small convert vs plain FastAPI GET, stock uvicorn",
         "small convert vs GET /health",
         "small apply vs GET /health",
         "apply 1e3 JSON vs in-process plain",

@@ -34,6 +34,8 @@ def uvicorn_options(settings: Settings) -> dict[str, Any]:
         "host": settings.host,
         "port": settings.port,
         "workers": settings.workers,
+        "http": settings.http,
+        "loop": settings.loop,
         "log_level": settings.log_level,
         "log_config": uvicorn_log_config(settings.log_level),
         "access_log": False,

@@ -1,6 +1,6 @@
 """Runtime settings, read once from the environment (prefix ``ROTATION_``).
 
-Every setting is documented in the README's Settings table with its
+Every setting is documented in docs/deployment.md's Settings table with its
 environment variable (a test keeps the two in step).
 """
 
@@ -38,6 +38,16 @@ class Settings(BaseSettings):
         le=3600,
         description="Seconds a request body may go without a byte arriving "
         "(ROTATION_BODY_TIMEOUT); then the answer is 408 and the connection is closed.",
+    )
+    http: Literal["httptools", "h11"] = Field(
+        "httptools",
+        description="HTTP/1.1 implementation (ROTATION_HTTP): httptools (C, the default) or "
+        "h11 (pure Python).",
+    )
+    loop: Literal["uvloop", "asyncio"] = Field(
+        "uvloop",
+        description="Event loop (ROTATION_LOOP): uvloop (libuv, the default) or asyncio "
+        "(the standard library's).",
     )
     log_level: Literal["critical", "error", "warning", "info", "debug"] = Field(
         "info", description="Level of the service's and uvicorn's logs (ROTATION_LOG_LEVEL)."

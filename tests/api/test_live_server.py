@@ -14,7 +14,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from tests.api import assert_canonical, assert_same_rotation, check_response, ok, problem
-from tests.live_server import running_server
+from tests.live_server import STACKS, running_server
 
 #: Limits given to the server through its environment.
 MAX_BATCH = 100
@@ -22,14 +22,19 @@ MAX_BODY_BYTES = 100_000
 BODY_TIMEOUT = 1.0
 
 
-@pytest.fixture(scope="module")
-def live() -> Iterator[httpx.Client]:
+@pytest.fixture(scope="module", params=sorted(STACKS))
+def live(request: pytest.FixtureRequest) -> Iterator[httpx.Client]:
+    """A live server on each HTTP stack (httptools + uvloop, h11 + asyncio): every test
+    here, the HTTP edge cases among them, runs on both."""
     env = {
         "ROTATION_MAX_BATCH": str(MAX_BATCH),
         "ROTATION_MAX_BODY_BYTES": str(MAX_BODY_BYTES),
         "ROTATION_BODY_TIMEOUT": str(BODY_TIMEOUT),
     }
-    with running_server(env) as base, httpx.Client(base_url=base, timeout=10.0) as client:
+    with (
+        running_server(env, stack=request.param) as base,
+        httpx.Client(base_url=base, timeout=10.0) as client,
+    ):
         yield client
 
 

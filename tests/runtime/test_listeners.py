@@ -24,7 +24,7 @@ import pytest
 
 from service.runtime.listeners import ReusePortListener, balances_connections, reserve
 from service.runtime.logging_json import uvicorn_log_config
-from tests.live_server import free_port, kill_process_group, start_service, wait_ready
+from tests.live_server import STACKS, free_port, kill_process_group, start_service, wait_ready
 
 ROOT = Path(__file__).resolve().parents[2]
 STARTUP_FAILURE = 3  # uvicorn's exit code when the server cannot start
@@ -153,10 +153,11 @@ def _served_by(lines: list[dict[str, object]], marker: str) -> Counter[object]:
     return Counter(line["pid"] for line in lines if line.get("user_agent") == marker)
 
 
-def test_two_workers_share_a_burst_of_connections_also_after_a_restart() -> None:
+@pytest.mark.parametrize("stack", sorted(STACKS))
+def test_two_workers_share_a_burst_of_connections_also_after_a_restart(stack: str) -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
-    process = start_service(port, workers=2)
+    process = start_service(port, workers=2, stack=stack)
     try:
         wait_ready(base, process)
         _wait_listening(port, 2)

@@ -32,7 +32,7 @@ from service.runtime.logging_json import (
     JsonFormatter,
 )
 from service.runtime.settings import Settings
-from tests.live_server import free_port, kill_process_group, start_service, wait_ready
+from tests.live_server import STACKS, free_port, kill_process_group, start_service, wait_ready
 
 ROOT = Path(__file__).resolve().parents[2]
 CONVERT = "/v1/rotations/convert"
@@ -244,10 +244,11 @@ def test_background_handler_never_blocks_the_caller_and_counts_what_it_drops() -
 # --- python -m service ----------------------------------------------------------------------
 
 
-def test_python_m_service_logs_json_runs_the_workers_and_drains_on_sigterm() -> None:
+@pytest.mark.parametrize("stack", sorted(STACKS))
+def test_python_m_service_logs_json_runs_the_workers_and_drains_on_sigterm(stack: str) -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
-    process = start_service(port, workers=2)
+    process = start_service(port, workers=2, stack=stack)
     try:
         wait_ready(base, process)
         assert httpx.post(f"{base}{CONVERT}", json=QUARTER_TURN).status_code == 200
