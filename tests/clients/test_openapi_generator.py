@@ -130,12 +130,16 @@ def _run_go(folder: Path) -> tuple[list[str | Path], dict[str, str]]:
     return [folder / "rotation-check"], {}
 
 
-JAVA_JAR = "client/target/rotation-client-1.0.0.jar"
+def java_jar(spec: str) -> str:
+    """The jar `mvn package` writes: the pom's version is the spec's ``info.version``."""
+    version = json.loads(spec)["info"]["version"]
+    return f"client/target/rotation-client-{version}.jar"
 
 
 def _java_classpath(folder: Path, *first: str) -> str:
     # The generated pom copies the runtime dependencies to target/lib at `package`.
-    parts = [*first, JAVA_JAR, "client/target/lib/*"]
+    jar = java_jar((folder / "openapi.json").read_text(encoding="utf-8"))
+    parts = [*first, jar, "client/target/lib/*"]
     return os.pathsep.join(str(folder / part) for part in parts)
 
 
