@@ -1,9 +1,16 @@
-// The five checks through the OpenAPI Generator "go" client; prints JSON results.
+// The checks through the OpenAPI Generator "go" client; prints JSON results.
 //
 // Built beside the generated package (module example.com/rotation-service/go-client,
 // replaced by ./client in go.mod); the server's base URL is in ROTATION_URL.
 // Numbers are read into float64 variables on purpose: a client generated with
 // float32 (a spec without "format": "double") does not compile against this.
+//
+// One limitation of go 7.27 and the workaround tested here: the generated oneOf
+// unmarshal of a union (Vector3OrBatch, QuaternionOrBatch, MatrixOrBatch, ...) checks
+// no array length, so an empty batch [] decodes as both the item and the batch, and
+// the whole answer fails ("data matches more than one schema in oneOf(...)"). The
+// call's error is then a *GenericOpenAPIError with status 200 whose Body() is the
+// answer: `emptyBatchAnswer` decodes it into a struct of our own.
 package main
 
 import (
@@ -43,6 +50,26 @@ func present[T any](value *T, what string) T {
 		os.Exit(1)
 	}
 	return *value
+}
+
+// The convert answer of an empty batch, in the batch shapes, decoded without the
+// generated unions.
+type emptyBatchAnswer struct {
+	Rotation struct {
+		Quaternion struct {
+			Wxyz [][]float64 `json:"wxyz"`
+		} `json:"quaternion"`
+		Matrix    [][][]float64 `json:"matrix"`
+		AxisAngle struct {
+			Axis  [][]float64 `json:"axis"`
+			Angle []float64   `json:"angle"`
+		} `json:"axis_angle"`
+		RotationVector [][]float64 `json:"rotation_vector"`
+		Euler          struct {
+			Angles     [][]float64 `json:"angles"`
+			GimbalLock []bool      `json:"gimbal_lock"`
+		} `json:"euler"`
+	} `json:"rotation"`
 }
 
 func main() {
@@ -125,6 +152,37 @@ func main() {
 		"type":        problem.Type,
 		"title":       problem.Title,
 		"pointer":     pointer,
+	}
+
+	// (6) An empty batch (N = 0), every representation: each union of the answer
+	// holds an empty batch. The generated decoder fails on it (see the top).
+	nothing := [][]float64{}
+	nothingRotation := rc.NewQuaternionRotation("quaternion")
+	nothingRotation.SetWxyz(rc.ArrayOfArrayOfFloat64AsQuaternionOrBatch(&nothing))
+	every := rc.NewOutputSpec()
+	every.SetInclude([]rc.OutputKind{rc.QUATERNION, rc.MATRIX, rc.AXIS_ANGLE, rc.ROTATION_VECTOR, rc.EULER})
+	_, response, err = client.RotationsAPI.RotationsConvert(ctx).
+		ConvertRequest(rc.ConvertRequest{Rotation: rc.QuaternionRotationAsRotation(nothingRotation), Output: every}).Execute()
+	var decodeError *rc.GenericOpenAPIError
+	if err == nil {
+		results["limitations"] = map[string]any{"empty batch answer": "decoded"}
+	} else if !errors.As(err, &decodeError) || response == nil || response.StatusCode != 200 {
+		fmt.Fprintf(os.Stderr, "empty batch: expected a decode error of a 200 answer, got %v\n", err)
+		os.Exit(1)
+	} else {
+		results["limitations"] = map[string]any{"empty batch answer": err.Error()}
+		var answer emptyBatchAnswer
+		must(json.Unmarshal(decodeError.Body(), &answer), "empty batch body")
+		empty := answer.Rotation
+		results["empty_batch"] = map[string]any{
+			"wxyz":            empty.Quaternion.Wxyz,
+			"matrix":          empty.Matrix,
+			"axis":            empty.AxisAngle.Axis,
+			"angle":           empty.AxisAngle.Angle,
+			"rotation_vector": empty.RotationVector,
+			"angles":          empty.Euler.Angles,
+			"gimbal_lock":     empty.Euler.GimbalLock,
+		}
 	}
 
 	out, err := json.Marshal(results)

@@ -1,25 +1,44 @@
-// The five checks through the OpenAPI Generator "java" client (library "native");
+// The checks through the OpenAPI Generator "java" client (library "native");
 // prints JSON results.
 //
 // Compiled against the generated jar (packages rotation.client, rotation.client.api,
 // rotation.client.model) and its dependencies; the server's base URL is in ROTATION_URL.
 // Numbers are read into double variables on purpose: a client generated with
 // BigDecimal (a spec without "format": "double") does not compile against this.
+//
+// One limitation of java 7.27 in answers and the workaround tested here: the generated
+// deserialiser of a union (Vector3OrBatch, QuaternionOrBatch, MatrixOrBatch) checks no
+// array length, so an empty batch [] matches both the item and the batch, and the
+// whole answer fails ("Failed deserialization for QuaternionOrBatch: 2 classes match
+// result, expected 1"). `emptyBatches` gives the client's ObjectMapper mix-ins whose
+// deserialisers read [] as an empty batch and anything else as generated.
 
+import java.io.IOException;
+import java.util.ArrayList;
 import java.util.LinkedHashMap;
 import java.util.List;
 import java.util.Map;
+import java.util.function.Supplier;
 
+import com.fasterxml.jackson.core.JsonParser;
+import com.fasterxml.jackson.databind.DeserializationContext;
+import com.fasterxml.jackson.databind.JsonNode;
 import com.fasterxml.jackson.databind.ObjectMapper;
+import com.fasterxml.jackson.databind.annotation.JsonDeserialize;
+import com.fasterxml.jackson.databind.deser.std.StdDeserializer;
 
 import rotation.client.ApiClient;
 import rotation.client.ApiException;
 import rotation.client.api.QuaternionsApi;
 import rotation.client.api.RotationsApi;
 import rotation.client.model.ApplyRequest;
+import rotation.client.model.AbstractOpenApiSchema;
 import rotation.client.model.ApplyResponse;
+import rotation.client.model.AxisAngleOut;
 import rotation.client.model.AxisAngleRotation;
 import rotation.client.model.ConvertRequest;
+import rotation.client.model.EulerOut;
+import rotation.client.model.MatrixOrBatch;
 import rotation.client.model.MultiplyRequest;
 import rotation.client.model.NormRequest;
 import rotation.client.model.NumberOrBatch;
@@ -32,6 +51,7 @@ import rotation.client.model.QuaternionRotation;
 import rotation.client.model.QuaternionValue;
 import rotation.client.model.Rotation;
 import rotation.client.model.RotationResponse;
+import rotation.client.model.RotationResult;
 import rotation.client.model.Vector3OrBatch;
 
 public final class RotationCheck {
@@ -57,6 +77,76 @@ public final class RotationCheck {
         return value;
     }
 
+    /** Reads [] as an empty batch of the union, anything else with its generated deserialiser. */
+    abstract static class EmptyBatchFirst<T extends AbstractOpenApiSchema> extends StdDeserializer<T> {
+        private final Supplier<T> union;
+        private final StdDeserializer<T> generated;
+
+        EmptyBatchFirst(Class<T> type, Supplier<T> union, StdDeserializer<T> generated) {
+            super(type);
+            this.union = union;
+            this.generated = generated;
+        }
+
+        @Override
+        public T deserialize(JsonParser parser, DeserializationContext context) throws IOException {
+            JsonNode tree = context.readTree(parser);
+            if (tree.isArray() && tree.isEmpty()) {
+                T empty = union.get();
+                empty.setActualInstance(new ArrayList<>());
+                return empty;
+            }
+            JsonParser again = tree.traverse(parser.getCodec());
+            again.nextToken();
+            return generated.deserialize(again, context);
+        }
+    }
+
+    public static final class EmptyVector3Batch extends EmptyBatchFirst<Vector3OrBatch> {
+        public EmptyVector3Batch() {
+            super(Vector3OrBatch.class, Vector3OrBatch::new, new Vector3OrBatch.Vector3OrBatchDeserializer());
+        }
+    }
+
+    public static final class EmptyQuaternionBatch extends EmptyBatchFirst<QuaternionOrBatch> {
+        public EmptyQuaternionBatch() {
+            super(QuaternionOrBatch.class, QuaternionOrBatch::new, new QuaternionOrBatch.QuaternionOrBatchDeserializer());
+        }
+    }
+
+    public static final class EmptyMatrixBatch extends EmptyBatchFirst<MatrixOrBatch> {
+        public EmptyMatrixBatch() {
+            super(MatrixOrBatch.class, MatrixOrBatch::new, new MatrixOrBatch.MatrixOrBatchDeserializer());
+        }
+    }
+
+    @JsonDeserialize(using = EmptyVector3Batch.class)
+    interface Vector3Mixin {}
+
+    @JsonDeserialize(using = EmptyQuaternionBatch.class)
+    interface QuaternionMixin {}
+
+    @JsonDeserialize(using = EmptyMatrixBatch.class)
+    interface MatrixMixin {}
+
+    /** The workaround, on the mapper getObjectMapper() gives (a copy): set it back with
+     *  setObjectMapper before the Api objects are made (each keeps the mapper it saw). */
+    static ObjectMapper emptyBatches(ObjectMapper mapper) {
+        return mapper.addMixIn(Vector3OrBatch.class, Vector3Mixin.class)
+                .addMixIn(QuaternionOrBatch.class, QuaternionMixin.class)
+                .addMixIn(MatrixOrBatch.class, MatrixMixin.class);
+    }
+
+    /** What the generated deserialiser makes of [], as the limitation to report. */
+    static String generatedReadsEmpty(Class<?> union) {
+        try {
+            Object read = new ApiClient().getObjectMapper().readValue("[]", union);
+            return "read: " + ((AbstractOpenApiSchema) read).getActualInstance();
+        } catch (IOException error) {
+            return error.getMessage();
+        }
+    }
+
     static Vector3OrBatch vectorBatch(List<List<Double>> batch) {
         Vector3OrBatch value = new Vector3OrBatch();
         value.setActualInstance(batch);
@@ -65,6 +155,7 @@ public final class RotationCheck {
 
     public static void main(String[] args) throws Exception {
         ApiClient client = new ApiClient();
+        client.setObjectMapper(emptyBatches(client.getObjectMapper())); // before the Api objects
         client.updateBaseUri(System.getenv("ROTATION_URL"));
         RotationsApi rotations = new RotationsApi(client);
         QuaternionsApi quaternions = new QuaternionsApi(client);
@@ -121,7 +212,10 @@ public final class RotationCheck {
         constructors.sort(java.util.Comparator.comparing(Object::toString));
         results.put("limitations", Map.of(
                 "getListDouble() of a batch, first element", singleGetterOfBatch,
-                "QuaternionOrBatch constructors", constructors));
+                "QuaternionOrBatch constructors", constructors,
+                "[] as Vector3OrBatch", generatedReadsEmpty(Vector3OrBatch.class),
+                "[] as QuaternionOrBatch", generatedReadsEmpty(QuaternionOrBatch.class),
+                "[] as MatrixOrBatch", generatedReadsEmpty(MatrixOrBatch.class)));
 
         QuaternionValue two = new QuaternionValue()
                 .wxyz(quaternionBatch(List.of(List.of(1.0, 2.0, 2.0, 4.0), List.of(3.0, 0.0, 4.0, 0.0))));
@@ -148,6 +242,26 @@ public final class RotationCheck {
                     ? null : problem.getErrors().get(0).getPointer());
             results.put("problem", read);
         }
+
+        // (6) An empty batch (N = 0), every representation: each union of the answer
+        // holds an empty batch (read through the mix-ins of emptyBatches).
+        Rotation nothing = new Rotation(new QuaternionRotation()
+                .type(QuaternionRotation.TypeEnum.QUATERNION)
+                .wxyz(quaternionBatch(List.of())));
+        OutputSpec every = new OutputSpec().include(List.of(OutputKind.values()));
+        RotationResult empty = rotations.rotationsConvert(
+                new ConvertRequest().rotation(nothing).output(every)).getRotation();
+        AxisAngleOut emptyAxisAngle = empty.getAxisAngle();
+        EulerOut emptyEuler = empty.getEuler();
+        Map<String, Object> emptyBatch = new LinkedHashMap<>();
+        emptyBatch.put("wxyz", empty.getQuaternion().getWxyz().getListListDouble());
+        emptyBatch.put("matrix", empty.getMatrix().getListListListDouble());
+        emptyBatch.put("axis", emptyAxisAngle.getAxis().getListListDouble());
+        emptyBatch.put("angle", emptyAxisAngle.getAngle().getListDouble());
+        emptyBatch.put("rotation_vector", empty.getRotationVector().getListListDouble());
+        emptyBatch.put("angles", emptyEuler.getAngles().getListListDouble());
+        emptyBatch.put("gimbal_lock", emptyEuler.getGimbalLock().getListBoolean());
+        results.put("empty_batch", emptyBatch);
 
         System.out.println(new ObjectMapper().writeValueAsString(results));
     }

@@ -1,4 +1,4 @@
-"""The five checks through the OpenAPI Generator ``python`` client; prints JSON results.
+"""The checks through the OpenAPI Generator ``python`` client; prints JSON results.
 
 Run with the generated package ``rotation_client`` importable and the server's
 base URL in ``ROTATION_URL``. Every request and answer goes through the
@@ -108,6 +108,24 @@ def main() -> None:
             }
         else:
             raise AssertionError("a zero axis was accepted")
+
+        # (6) An empty batch (N = 0), every representation: each union of the answer
+        # holds an empty batch.
+        nothing = m.Rotation(m.QuaternionRotation(type="quaternion", wxyz=m.QuaternionOrBatch([])))
+        every = m.OutputSpec(include=list(m.OutputKind))
+        answer = rotations.rotations_convert(m.ConvertRequest(rotation=nothing, output=every))
+        empty = answer.rotation
+        assert empty.quaternion is not None and empty.axis_angle is not None
+        assert empty.euler is not None
+        results["empty_batch"] = {
+            "wxyz": union(empty.quaternion.wxyz),
+            "matrix": union(empty.matrix),
+            "axis": union(empty.axis_angle.axis),
+            "angle": union(empty.axis_angle.angle),
+            "rotation_vector": union(empty.rotation_vector),
+            "angles": union(empty.euler.angles),
+            "gimbal_lock": union(empty.euler.gimbal_lock),
+        }
 
     print(json.dumps(results))
 
