@@ -206,7 +206,7 @@ def check_rotations_apply(url: str) -> None:
     assert close(passive.vectors, [0, -1, 0], 1e-15)
 
     answer = call("rotations_apply", m.ApplyRequest(rotation=quarter, vectors=[1, 0]), url)
-    problem(answer, 422, "/vectors/2")
+    problem(answer, 422, "/vectors")
 
 
 def check_quaternions_multiply(url: str) -> None:
@@ -230,7 +230,7 @@ def check_quaternions_multiply(url: str) -> None:
 
     both = m.QuaternionValue(wxyz=i, xyzw=i)
     answer = call("quaternions_multiply", m.MultiplyRequest(factors=[both]), url)
-    problem(answer, 422, "/factors/0")
+    problem(answer, 422, "/factors/0/xyzw")
 
 
 def check_quaternions_add(url: str) -> None:

@@ -224,7 +224,7 @@ test("rotations_apply", async () => {
   problem(
     await client.POST("/v1/rotations/apply", { body: { rotation: quarter, vectors: [1, 0] } }),
     422,
-    "/vectors/2",
+    "/vectors",
   );
 });
 
@@ -249,7 +249,7 @@ test("quaternions_multiply", async () => {
       body: { factors: [{ wxyz: [0, 1, 0, 0], xyzw: [1, 0, 0, 0] }] },
     }),
     422,
-    "/factors/0",
+    "/factors/0/xyzw",
   );
 });
 
