@@ -35,7 +35,7 @@ import pytest
 from tests.clients import commands, tooling
 
 PROGRAMS = Path(__file__).resolve().parent / "openapi_generator"
-DOC = tooling.ROOT / "docs" / "sdks-openapi-generator.md"
+DOC = tooling.ROOT / "docs" / "sdks.md"
 #: Bump when a build step below changes: the cache keys include it.
 RECIPE = "1"
 
