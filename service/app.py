@@ -12,7 +12,8 @@ from .api.errors import install_error_handlers
 from .api.openapi import build_openapi
 from .api.operations import quaternions, rotations
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
-from .runtime.logging_json import AccessLogMiddleware
+from .runtime.metrics import metrics_endpoint
+from .runtime.observe import ObservingMiddleware
 from .runtime.readiness import readiness
 from .runtime.settings import Settings, get_settings
 
@@ -46,7 +47,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     operations = (*rotations.OPERATIONS, *quaternions.OPERATIONS)
     application.include_router(health.router)
 
-    # Middleware added last runs first: the access log sees every answer, CORS ones too.
+    # Middleware added last runs first: the access log and the metrics see every answer,
+    # CORS ones too.
     if settings.cors_origins:
         application.add_middleware(
             CORSMiddleware,
@@ -55,8 +57,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             allow_headers=["Content-Type"],
             max_age=600,
         )
-    if settings.access_log:
-        application.add_middleware(AccessLogMiddleware)
+    if settings.metrics:
+        application.add_route("/metrics", metrics_endpoint, ["GET"], include_in_schema=False)
+    if settings.access_log or settings.metrics:
+        application.add_middleware(
+            ObservingMiddleware, access_log=settings.access_log, count=settings.metrics
+        )
 
     application.openapi = lambda: build_openapi(application, operations)  # type: ignore[method-assign]
     return application

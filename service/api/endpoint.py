@@ -29,7 +29,7 @@ from fastapi import APIRouter
 from fastapi.routing import APIRoute
 from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
-from starlette.requests import Request
+from starlette.requests import ClientDisconnect, Request
 from starlette.responses import Response
 
 from ..wire import npy
@@ -41,6 +41,7 @@ from ..wire.body import (
     read_body,
     require_media_type,
 )
+from ..wire.problems import CLIENT_CLOSED, ProblemError
 from ..wire.responses import json_response, npy_response
 from . import openapi_parts
 from .rotations import Batches
@@ -108,12 +109,16 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
     accepted = [JSON_MEDIA_TYPE, *(npy.BINARY_MEDIA_TYPES if binary else ())]
     require_media_type(media_type, accepted)
     declared = headers.get(b"content-length")
-    body = await read_body(
-        request.receive,
-        limits.max_body_bytes,
-        int(declared) if declared and declared.isdigit() else None,
-        limits.body_timeout,
-    )
+    try:
+        body = await read_body(
+            request.receive,
+            limits.max_body_bytes,
+            int(declared) if declared and declared.isdigit() else None,
+            limits.body_timeout,
+        )
+    except ClientDisconnect:
+        # Nobody reads this answer; its status says what happened (logs, metrics).
+        raise ProblemError(CLIENT_CLOSED, "the client closed the connection mid-body") from None
     binary_in = media_type in npy.BINARY_MEDIA_TYPES
     binary_out = None if binary is None else answer_type(headers.get(b"accept"))
     fields = headers.get(_FIELDS_HEADER_KEY)
@@ -132,8 +137,12 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
             else:
                 parsed = parse(operation.request, data)
             del data
-            content = operation.run(parsed, Batches(limits.max_batch))
+            batches = Batches(limits.max_batch)
+            content = operation.run(parsed, batches)
             del parsed
+            if batches.size is not None:
+                # For the metrics (service.runtime.metrics reads the scope's state).
+                request.state.batch_size = batches.size
             if binary_out is not None:
                 assert binary is not None
                 member = binary.answer_field

@@ -6,8 +6,8 @@ Three parts, each small:
 - :class:`BackgroundStreamHandler` only enqueues access records; a thread of
   its own formats and writes them, so a slow log pipe (``docker logs``, a
   collector) never stalls request handling;
-- :class:`AccessLogMiddleware` logs one record per HTTP request to the
-  ``service.access`` logger, after the response has been sent.
+- :class:`AccessLog` makes the one ``service.access`` record of an answered
+  request (:class:`~.observe.ObservingMiddleware` calls it once the answer is sent).
 
 ``python -m service`` installs them through :func:`uvicorn_log_config`, which
 also turns uvicorn's own messages into JSON lines and switches off its plain
@@ -28,7 +28,7 @@ from datetime import UTC, datetime
 from typing import IO, Any
 
 import orjson
-from starlette.types import ASGIApp, Message, Receive, Scope, Send
+from starlette.types import Scope
 
 ACCESS_LOGGER = "service.access"
 
@@ -181,54 +181,26 @@ class BackgroundStreamHandler(logging.Handler):
                 self.handleError(records[-1])
 
 
-class AccessLogMiddleware:
-    """One ``service.access`` record per HTTP request, logged once the response is sent.
+class AccessLog:
+    """Writes the ``service.access`` record of one answered request.
 
     Fields: method, path, status, duration_ms (first byte in to last byte out),
     request_bytes, response_bytes, client ("host:port", as uvicorn resolved it,
     X-Forwarded-For included from trusted proxies), http_version, user_agent.
-    A request that fails before answering is logged with status 500.
     """
 
-    def __init__(self, app: ASGIApp) -> None:
-        self.app = app
+    def __init__(self) -> None:
         self.logger = logging.getLogger(ACCESS_LOGGER)
         template = logging.LogRecord(ACCESS_LOGGER, logging.INFO, __file__, 0, "", (), None)
         self._template = template.__dict__.copy()
         self._since = template.relativeCreated
 
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] != "http" or not self.logger.isEnabledFor(logging.INFO):
-            await self.app(scope, receive, send)
-            return
-        start = time.perf_counter()
-        status = 0
-        request_bytes = 0
-        response_bytes = 0
+    def enabled(self) -> bool:
+        return self.logger.isEnabledFor(logging.INFO)
 
-        async def counting_receive() -> Message:
-            nonlocal request_bytes
-            message = await receive()
-            request_bytes += len(message.get("body", b""))
-            return message
-
-        async def counting_send(message: Message) -> None:
-            nonlocal status, response_bytes
-            if message["type"] == "http.response.start":
-                status = message["status"]
-            elif message["type"] == "http.response.body":
-                response_bytes += len(message.get("body", b""))
-            await send(message)
-
-        try:
-            await self.app(scope, counting_receive, counting_send)
-        finally:
-            self._log(scope, status or 500, start, request_bytes, response_bytes)
-
-    def _log(
-        self, scope: Scope, status: int, start: float, request_bytes: int, response_bytes: int
+    def log(
+        self, scope: Scope, status: int, seconds: float, request_bytes: int, response_bytes: int
     ) -> None:
-        duration_ms = round((time.perf_counter() - start) * 1000, 3)
         client = scope.get("client")
         user_agent = None
         for name, value in scope["headers"]:
@@ -240,7 +212,7 @@ class AccessLogMiddleware:
             "method": method,
             "path": path,
             "status": status,
-            "duration_ms": duration_ms,
+            "duration_ms": round(seconds * 1000, 3),
             "request_bytes": request_bytes,
             "response_bytes": response_bytes,
             "client": f"{client[0]}:{client[1]}" if client else None,

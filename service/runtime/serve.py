@@ -14,8 +14,13 @@ With several workers on Linux, each worker listens on a socket of its own
 from __future__ import annotations
 
 import logging
+import os
 import socket
 import sys
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, cast
 
 import uvicorn
@@ -24,9 +29,12 @@ from uvicorn.supervisors import Multiprocess
 
 from .listeners import ReusePortListener, balances_connections, host_port, reserve
 from .logging_json import uvicorn_log_config
+from .metrics import MULTIPROCESS_DIRECTORY, prepare_directory
 from .settings import Settings, get_settings
 
 APP = "service.app:app"
+#: The HTTP protocol classes behind ROTATION_HTTP.
+PROTOCOLS = {"httptools": "service.runtime.protocols:HttpToolsProtocol", "h11": "h11"}
 
 
 def uvicorn_options(settings: Settings) -> dict[str, Any]:
@@ -34,7 +42,7 @@ def uvicorn_options(settings: Settings) -> dict[str, Any]:
         "host": settings.host,
         "port": settings.port,
         "workers": settings.workers,
-        "http": settings.http,
+        "http": PROTOCOLS[settings.http],
         "loop": settings.loop,
         "log_level": settings.log_level,
         "log_config": uvicorn_log_config(settings.log_level),
@@ -70,10 +78,33 @@ def serve_balanced(config: uvicorn.Config, log_config: dict[str, Any]) -> None:
         sys.exit(STARTUP_FAILURE)
 
 
+@contextmanager
+def metrics_directory(settings: Settings) -> Iterator[None]:
+    """With several workers, a folder their metrics meet in (prometheus-client's
+    multiprocess mode): the one ``PROMETHEUS_MULTIPROC_DIR`` names, emptied first,
+    or a temporary one, removed after. Set before any worker starts (and imports
+    prometheus-client), so that every worker sees it."""
+    given = os.environ.get(MULTIPROCESS_DIRECTORY)
+    if not settings.metrics or (settings.workers == 1 and not given):
+        yield
+        return
+    if given:
+        prepare_directory(Path(given))
+        yield
+        return
+    with tempfile.TemporaryDirectory(prefix="rotation-metrics-") as folder:
+        os.environ[MULTIPROCESS_DIRECTORY] = folder
+        try:
+            yield
+        finally:
+            del os.environ[MULTIPROCESS_DIRECTORY]
+
+
 def main() -> None:
     settings = get_settings()
     options = uvicorn_options(settings)
-    if settings.workers > 1 and balances_connections():
-        serve_balanced(uvicorn.Config(APP, **options), options["log_config"])
-    else:
-        uvicorn.run(APP, **options)
+    with metrics_directory(settings):
+        if settings.workers > 1 and balances_connections():
+            serve_balanced(uvicorn.Config(APP, **options), options["log_config"])
+        else:
+            uvicorn.run(APP, **options)

@@ -57,6 +57,11 @@ class Settings(BaseSettings):
         description="One JSON line per request, at level info, written after the response "
         "is sent (ROTATION_ACCESS_LOG).",
     )
+    metrics: bool = Field(
+        True,
+        description="GET /metrics in the Prometheus text format, and the counting behind it "
+        "(ROTATION_METRICS).",
+    )
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list,
         description="Browser origins allowed by CORS, comma-separated, or * for any "

@@ -24,10 +24,14 @@ TITLES = {
     413: "Request too large",
     415: "Unsupported media type",
     422: "Invalid request values",
+    499: "Client closed request",
     500: "Internal server error",
     503: "Service unavailable",
 }
 
+#: The status of a request whose client hung up before its answer (nginx's 499): never
+#: seen by the client, it tells logs and metrics that the request was not the server's fault.
+CLIENT_CLOSED = 499
 #: Details echo request text (a sequence, a field name); longer echoes are cut.
 MAX_DETAIL_LENGTH = 300
 

@@ -27,10 +27,10 @@ from service.app import create_app
 from service.runtime import readiness
 from service.runtime.logging_json import (
     ACCESS_LOGGER,
-    AccessLogMiddleware,
     BackgroundStreamHandler,
     JsonFormatter,
 )
+from service.runtime.observe import ObservingMiddleware
 from service.runtime.settings import Settings
 from tests.live_server import STACKS, free_port, kill_process_group, start_service, wait_ready
 
@@ -167,8 +167,11 @@ def test_one_json_access_line_per_request(access_stream: io.StringIO) -> None:
 
 
 def test_the_access_log_can_be_switched_off(access_stream: io.StringIO) -> None:
-    app = create_app(Settings(access_log=False))
-    assert not any(m.cls is AccessLogMiddleware for m in app.user_middleware)
+    app = create_app(Settings(access_log=False, metrics=False))
+    assert not any(m.cls is ObservingMiddleware for m in app.user_middleware)
+    TestClient(app).post(CONVERT, json=QUARTER_TURN)
+    assert access_stream.getvalue() == ""
+    app = create_app(Settings(access_log=False))  # metrics still counted
     TestClient(app).post(CONVERT, json=QUARTER_TURN)
     assert access_stream.getvalue() == ""
 
@@ -177,7 +180,8 @@ def test_a_failure_before_any_answer_is_logged_as_500(access_stream: io.StringIO
     async def broken(scope: Any, receive: Any, send: Any) -> None:
         raise RuntimeError("boom")
 
-    client = TestClient(AccessLogMiddleware(broken), raise_server_exceptions=False)
+    middleware = ObservingMiddleware(broken, access_log=True, count=True)
+    client = TestClient(middleware, raise_server_exceptions=False)
     assert client.get("/anything").status_code == 500
     (line,) = _parsed(access_stream.getvalue())
     assert (line["path"], line["status"]) == ("/anything", 500)
