@@ -1,11 +1,23 @@
-"""The ASGI application: wiring only (settings, routers, error handlers, the spec)."""
+"""The ASGI application: wiring only (settings, routers, error handlers, the spec).
+
+Requests pass, outermost first: the observing middleware (access line and
+metrics, for every answer), CORS (when configured), the operations'
+dispatcher (a POST to an operation's path is handled there, see
+:mod:`service.api.dispatch`), then FastAPI's own stack for everything else
+(docs, spec, health, metrics, 404s). The first three wrap FastAPI's stack
+from outside (:class:`ServiceApp`), so that a small call pays for none of
+FastAPI's layers it does not use.
+"""
 
 from __future__ import annotations
 
 from fastapi import FastAPI
+from starlette.middleware import Middleware
 from starlette.middleware.cors import CORSMiddleware
+from starlette.types import ASGIApp
 
 from .api import health
+from .api.dispatch import OperationDispatcher
 from .api.docs_pages import install_docs
 from .api.endpoint import Limits, router
 from .api.errors import install_error_handlers
@@ -17,11 +29,25 @@ from .runtime.observe import ObservingMiddleware
 from .runtime.readiness import readiness
 from .runtime.settings import Settings, get_settings
 
+OPERATIONS = (*rotations.OPERATIONS, *quaternions.OPERATIONS)
 
-def create_app(settings: Settings | None = None) -> FastAPI:
+
+class ServiceApp(FastAPI):
+    """FastAPI, with ``front`` middleware outside its whole stack (outermost first)."""
+
+    front: tuple[Middleware, ...] = ()
+
+    def build_middleware_stack(self) -> ASGIApp:
+        stack = super().build_middleware_stack()
+        for middleware in reversed(self.front):
+            stack = middleware.cls(stack, *middleware.args, **middleware.kwargs)
+        return stack
+
+
+def create_app(settings: Settings | None = None) -> ServiceApp:
     # No redirect from a trailing slash: a 307 with an empty body is not an answer
     # an SDK expects; the path is simply not found (problem+json 404).
-    application = FastAPI(
+    application = ServiceApp(
         title="Rotation service",
         version="1.1.0",
         redirect_slashes=False,
@@ -34,37 +60,40 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     settings = settings or get_settings()
     application.state.settings = settings
-    application.state.limits = Limits(
+    limits = Limits(
         max_batch=settings.max_batch,
         max_body_bytes=settings.max_body_bytes,
         body_timeout=settings.body_timeout,
     )
+    application.state.limits = limits
     application.state.ready = False
     install_error_handlers(application)
     install_docs(application)
     application.include_router(router(rotations.PREFIX, "rotations", rotations.OPERATIONS))
     application.include_router(router(quaternions.PREFIX, "quaternions", quaternions.OPERATIONS))
-    operations = (*rotations.OPERATIONS, *quaternions.OPERATIONS)
     application.include_router(health.router)
-
-    # Middleware added last runs first: the access log and the metrics see every answer,
-    # CORS ones too.
-    if settings.cors_origins:
-        application.add_middleware(
-            CORSMiddleware,
-            allow_origins=settings.cors_origins,
-            allow_methods=["GET", "POST"],
-            allow_headers=["Content-Type"],
-            max_age=600,
-        )
     if settings.metrics:
         application.add_route("/metrics", metrics_endpoint, ["GET"], include_in_schema=False)
-    if settings.access_log or settings.metrics:
-        application.add_middleware(
-            ObservingMiddleware, access_log=settings.access_log, count=settings.metrics
-        )
 
-    application.openapi = lambda: build_openapi(application, operations)  # type: ignore[method-assign]
+    front = []
+    if settings.access_log or settings.metrics:
+        front.append(
+            Middleware(ObservingMiddleware, access_log=settings.access_log, count=settings.metrics)
+        )
+    if settings.cors_origins:
+        front.append(
+            Middleware(
+                CORSMiddleware,
+                allow_origins=settings.cors_origins,
+                allow_methods=["GET", "POST"],
+                allow_headers=["Content-Type"],
+                max_age=600,
+            )
+        )
+    front.append(Middleware(OperationDispatcher, operations=OPERATIONS, limits=limits))
+    application.front = tuple(front)
+
+    application.openapi = lambda: build_openapi(application, OPERATIONS)  # type: ignore[method-assign]
     return application
 
 

@@ -42,9 +42,14 @@ async def _on_request_validation(request: Request, exc: Exception) -> Response:
     return problem_response(ProblemError(422, "invalid request parameters", items))
 
 
-async def _on_unexpected(request: Request, exc: Exception) -> Response:
-    logger.exception("unhandled error on %s %s", request.method, request.url.path)
+def unexpected_problem(request: Request, exc: Exception) -> Response:
+    """The answer to a failure nobody foresaw: logged with its traceback, a 500 problem."""
+    logger.error("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
     return problem_response(ProblemError(500, "the server failed to handle this request"))
+
+
+async def _on_unexpected(request: Request, exc: Exception) -> Response:
+    return unexpected_problem(request, exc)
 
 
 def install_error_handlers(app: FastAPI) -> None:
