@@ -17,11 +17,16 @@ ENV PIP_DISABLE_PIP_VERSION_CHECK=1 \
     PIP_NO_CACHE_DIR=1
 RUN python3 -m venv /opt/venv
 WORKDIR /src
-# Dependencies first, in their own layer, read from pyproject.toml: the layer is
-# rebuilt when the dependency list changes, not when the code does.
-COPY pyproject.toml ./
-RUN python3 -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" > requirements.txt \
-    && /opt/venv/bin/pip install --no-cache-dir -r requirements.txt \
+# Dependencies first, in their own layer, from the lock (requirements.lock: every
+# package pinned, with the sha256 of each of its files; see docs/deployment.md):
+# the layer is rebuilt when the lock changes, not when the code does. pip checks
+# every file against its hashes (--require-hashes), installs exactly what is
+# locked (--no-deps: nothing resolved here), wheels only (nothing compiled), and
+# pip check proves the locked set complete.
+COPY requirements.lock ./
+RUN /opt/venv/bin/pip install --no-cache-dir --require-hashes --no-deps --only-binary=:all: \
+        -r requirements.lock \
+    && /opt/venv/bin/pip check \
     && /opt/venv/bin/pip uninstall --yes pip setuptools \
     && /opt/venv/bin/python -c "import fastapi, numpy, orjson, pydantic_settings, uvicorn"
 # The code is served from /app (not installed as a package): no build backend

@@ -208,12 +208,15 @@ def test_dockerfile_shape() -> None:
     def index(lines: list[str], pattern: str) -> int:
         return next(i for i, line in enumerate(lines) if re.search(pattern, line))
 
-    # Dependencies are installed before the code is copied: a code change keeps that layer.
-    assert (
-        index(build, r"^COPY pyproject\.toml")
-        < index(build, r"pip install")
-        < index(build, r"^COPY service")
-    )
+    # Dependencies are installed from the lock, exactly (hash-checked, nothing resolved), and
+    # before the code is copied: a code change keeps that layer.
+    install = index(build, r"pip install")
+    assert index(build, r"^COPY requirements\.lock ") < install < index(build, r"^COPY service")
+    assert re.search(
+        r"pip install (--\S+\s+)*--require-hashes\s+(--\S+\s+)*--no-deps\s+(--\S+\s+)*"
+        r"-r requirements\.lock",
+        build[install],
+    ), build[install]
     assert not any("pip install" in line for line in runtime), "the runtime installs nothing"
     assert any(re.fullmatch(r"USER [1-9]\d*:[1-9]\d*", line) for line in runtime)
     assert any(line.startswith("HEALTHCHECK") and "/health" in line for line in runtime)
