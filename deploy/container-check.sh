@@ -6,8 +6,9 @@
 # 1. makes a local base image: debootstrap of Debian bookworm (minbase, with
 #    python3, python3-venv, python3-pip, ca-certificates), tarred, podman import
 #    (DEBIAN_SUITE=trixie for Debian 13 and its Python 3.13 instead);
-# 2. downloads the dependency wheels with that base's own pip, so that the
-#    build itself needs no package index (PIP_NO_INDEX=1, the wheels mounted);
+# 2. downloads the locked wheels (requirements.lock, hash-checked, --no-deps)
+#    with that base's own pip, so that the build itself needs no package index
+#    (PIP_NO_INDEX=1, the wheels mounted; the Dockerfile installs from the lock);
 # 3. builds the Dockerfile with buildah (chroot isolation, --pull=never), then
 #    once more after a code change, to show the dependency layer is reused;
 # 4. runs the image with podman (read-only root, two workers, host network on
@@ -121,20 +122,31 @@ fi
 ok "$("${PODMAN[@]}" run --rm --network host "${LIMITS[@]}" "$BASE" python3 --version) in $BASE"
 
 # --- 2. the dependency wheels, for an offline build ---------------------------------
-step "dependency wheels, downloaded by the base's own pip (the build then uses no index)"
-WHEELS=${CACHE:-$WORK}/wheels-$SUITE
+step "the locked wheels (requirements.lock), downloaded by the base's own pip, hash-checked"
+# Exactly the lock's files for the base's Python and platform (its markers evaluated
+# there; --no-deps: nothing resolved), each checked against the lock's hashes, so that
+# the build itself needs no package index. The folder is named by the lock's digest:
+# with --cache, a changed lock gets a folder of its own (and the old one goes).
+LOCK=$REPO/requirements.lock
+LOCK_DIGEST=$(sha256sum "$LOCK" | cut -c1-12)
+WHEELS=${CACHE:-$WORK}/wheels-$SUITE-$LOCK_DIGEST
+find "${CACHE:-$WORK}" -maxdepth 1 -name "wheels-$SUITE-*" ! -path "$WHEELS" -exec rm -rf {} +
 mkdir -p "$WHEELS"
-python3 -c "import tomllib; print('\n'.join(tomllib.load(open('$REPO/pyproject.toml', 'rb'))['project']['dependencies']))" \
-    >"$WHEELS/requirements.txt"
 # The host's trust store and index settings, since this download goes out through
 # the host's network (which may sit behind a TLS-inspecting proxy the base cannot know).
 HOST_CA=${PIP_CERT:-/etc/ssl/certs/ca-certificates.crt}
 "${PODMAN[@]}" run --rm --network host "${LIMITS[@]}" -v "$WHEELS:/wheels" \
-    -v "$HOST_CA:/etc/host-ca.crt:ro" -e PIP_CERT=/etc/host-ca.crt \
+    -v "$LOCK:/lock/requirements.lock:ro" -v "$HOST_CA:/etc/host-ca.crt:ro" -e PIP_CERT=/etc/host-ca.crt \
     ${PIP_INDEX_URL:+-e PIP_INDEX_URL} "$BASE" \
-    python3 -m pip download --quiet --disable-pip-version-check --only-binary=:all: \
-    --dest /wheels -r /wheels/requirements.txt
-ok "$(find "$WHEELS" -name '*.whl' | wc -l) wheels: $(find "$WHEELS" -name '*.whl' -printf '%f\n' | sed 's/-py.*//;s/-cp.*//' | sort | tr '\n' ' ')"
+    python3 -m pip download --quiet --disable-pip-version-check --require-hashes --no-deps \
+    --only-binary=:all: --dest /wheels -r /lock/requirements.lock
+# Every file in the folder is one of the lock's (by its sha256), and nothing else is there.
+for wheel in "$WHEELS"/*; do
+    [[ $wheel == *.whl ]] || fail "not a wheel: $wheel"
+    grep -q -- "--hash=sha256:$(sha256sum "$wheel" | cut -d' ' -f1)" "$LOCK" \
+        || fail "$(basename "$wheel") is not in requirements.lock (by its sha256)"
+done
+ok "$(find "$WHEELS" -name '*.whl' | wc -l) wheels, each in the lock by its sha256: $(find "$WHEELS" -name '*.whl' -printf '%f\n' | sed -E 's/-(py|cp)[0-9].*//' | sort | tr '\n' ' ')"
 
 # --- 3. build ---------------------------------------------------------------------------
 build() {  # build CONTEXT LOG
@@ -157,11 +169,11 @@ ok "/app holds only service/ (.dockerignore), no pip in the runtime venv"
 
 step "rebuild after a code change: the dependency layer must come from the cache"
 mkdir -p "$WORK/context"
-cp -r "$REPO/Dockerfile" "$REPO/.dockerignore" "$REPO/pyproject.toml" "$REPO/service" "$WORK/context/"
+cp -r "$REPO/Dockerfile" "$REPO/.dockerignore" "$REPO/requirements.lock" "$REPO/service" "$WORK/context/"
 mkdir -p "$WORK/context/docs" && cp "$REPO/docs/conventions.md" "$WORK/context/docs/"
 echo "# a code change" >>"$WORK/context/service/__init__.py"
 build "$WORK/context" "$WORK/rebuild.log"
-grep -A1 -E 'STEP [0-9]+/[0-9]+: RUN python3 -c "import tomllib' "$WORK/rebuild.log" | grep -q 'Using cache' \
+grep -A1 -E 'STEP [0-9]+/[0-9]+: RUN /opt/venv/bin/pip install .*--require-hashes' "$WORK/rebuild.log" | grep -q 'Using cache' \
     || fail "the dependency install ran again after a code-only change"
 grep -A1 -E 'STEP [0-9]+/[0-9]+: COPY service' "$WORK/rebuild.log" | grep -q 'Using cache' \
     && fail "the code layer was not rebuilt after a code change"

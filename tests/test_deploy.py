@@ -223,6 +223,13 @@ def test_dockerfile_shape() -> None:
     assert runtime[-1] == 'CMD ["python3", "-m", "service"]', "exec form: python is PID 1"
 
 
+def test_the_container_check_downloads_exactly_the_locked_files() -> None:
+    script = re.sub(r"\\\n\s*", "", CONTAINER_CHECK.read_text(encoding="utf-8"))
+    (download,) = [line for line in script.splitlines() if "pip download" in line]
+    assert re.search(r"--require-hashes .*--no-deps .*-r /lock/requirements\.lock$", download)
+    assert '"$REPO/requirements.lock"' in script  # its context copy for the rebuild
+
+
 def test_dockerignore_lets_in_exactly_what_the_dockerfile_copies() -> None:
     patterns = [
         line.strip()
