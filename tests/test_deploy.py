@@ -5,8 +5,10 @@ kubernetes-validate package carries, and cross-checked against the app (its
 probes must hit real endpoints) and against the image (port, user, variables).
 The Dockerfile and the container check script are linted with hadolint and
 shellcheck (both shipped as binaries by PyPI packages of the test extra); a
-missing linter fails the test. The image itself is built and run by
-deploy/container-check.sh, a separate, slow check (see docs/deployment.md).
+missing linter fails the test. The dependency lock (requirements.lock, which the
+image installs from) must agree with pyproject.toml, checked from the two files
+alone. The image itself is built and run by deploy/container-check.sh, a
+separate, slow check (see docs/deployment.md).
 """
 
 from __future__ import annotations
@@ -15,6 +17,9 @@ import re
 import shutil
 import subprocess
 import sys
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +27,10 @@ import pytest
 import yaml
 from fastapi.testclient import TestClient
 from kubernetes_validate import utils as kubernetes_validate
+from packaging.markers import default_environment
+from packaging.requirements import Requirement
+from packaging.specifiers import SpecifierSet
+from packaging.utils import canonicalize_name
 
 from service.app import create_app
 from service.runtime.settings import Settings
@@ -244,3 +253,253 @@ def test_dockerignore_lets_in_exactly_what_the_dockerfile_copies() -> None:
         if keyword == "COPY" and not rest.startswith("--from")
     }
     assert copied == allowed
+
+
+# --- the dependency lock ---------------------------------------------------------------------
+
+LOCK = ROOT / "requirements.lock"
+PYPROJECT = ROOT / "pyproject.toml"
+#: What regenerates the lock; uv writes it into the lock's header, docs/deployment.md shows it.
+LOCK_COMMAND = (
+    "uv pip compile pyproject.toml --universal --python-version 3.11 --generate-hashes"
+    " --no-strip-extras --output-file requirements.lock"
+)
+#: Where the lock is judged: the image's platform with each Python it is built on (3.11 on
+#: bookworm, 3.12 in python:3.12-slim, 3.13 on trixie), and, the lock being universal,
+#: macOS and Windows too (so that a marker such as uvloop's is seen to be carried over).
+LOCK_PLATFORMS = {
+    "linux-x86_64": {"sys_platform": "linux", "platform_system": "Linux", "os_name": "posix",
+                     "platform_machine": "x86_64"},
+    "darwin-arm64": {"sys_platform": "darwin", "platform_system": "Darwin", "os_name": "posix",
+                     "platform_machine": "arm64"},
+    "win32-amd64": {"sys_platform": "win32", "platform_system": "Windows", "os_name": "nt",
+                    "platform_machine": "AMD64"},
+}  # fmt: skip
+LOCK_PYTHONS = ["3.11", "3.12", "3.13"]
+SHA256 = re.compile(r"sha256:[0-9a-f]{64}")
+
+
+@dataclass(frozen=True)
+class Pin:
+    """One entry of the lock: ``name[extras]==version ; marker``, its hashes, its parents."""
+
+    requirement: Requirement
+    hashes: tuple[str, ...]
+    via: tuple[str, ...]  # what needs it: canonical package names, or the project's name
+
+    @property
+    def name(self) -> str:
+        return canonicalize_name(self.requirement.name)
+
+    def applies(self, environment: dict[str, str]) -> bool:
+        return self.requirement.marker is None or self.requirement.marker.evaluate(environment)
+
+
+def _environments() -> dict[str, dict[str, str]]:
+    return {
+        f"{platform} CPython {python}": {
+            **default_environment(),
+            **values,
+            "implementation_name": "cpython",
+            "platform_python_implementation": "CPython",
+            "python_version": python,
+            "python_full_version": f"{python}.0",
+            "implementation_version": f"{python}.0",
+            "extra": "",
+        }
+        for platform, values in LOCK_PLATFORMS.items()
+        for python in LOCK_PYTHONS
+    }
+
+
+def _parse_lock(text: str, project: str) -> tuple[list[str], list[Pin]]:
+    """The header (the comments before the first entry) and the entries of a requirements lock."""
+    header: list[str] = []
+    entries: list[tuple[str, list[str]]] = []  # (requirement and options, comments after it)
+    continued = False
+    for line in text.splitlines():
+        stripped = line.strip()
+        part = stripped.removesuffix("\\").strip()
+        if continued:  # a continuation line of the entry above
+            entries[-1] = (f"{entries[-1][0]} {part}", entries[-1][1])
+        elif stripped.startswith("#"):
+            (entries[-1][1] if entries else header).append(stripped.lstrip("#").strip())
+        elif stripped:
+            entries.append((part, []))
+        continued = stripped.endswith("\\")
+    pins = []
+    for entry, comments in entries:
+        requirement = entry.partition(" --")[0]
+        hashes = tuple(re.findall(r"--hash=(\S+)", entry))
+        via = []
+        for comment in comments:  # "via a", or "via" then one parent a line
+            parent = comment[len("via") :] if comment.split()[:1] == ["via"] else comment
+            parent = parent.strip().removesuffix("(pyproject.toml)").strip()
+            if parent:
+                via.append(project if parent == project else canonicalize_name(parent))
+        pins.append(Pin(Requirement(requirement), hashes, tuple(via)))
+    return header, pins
+
+
+def _pinned_version(pin: Pin) -> str | None:
+    specifiers = list(pin.requirement.specifier)
+    if len(specifiers) == 1 and specifiers[0].operator == "==" and "*" not in specifiers[0].version:
+        return specifiers[0].version
+    return None
+
+
+def lock_disagreements(pyproject: dict[str, Any], lock: str) -> list[str]:
+    """Where the lock and pyproject.toml's [project.dependencies] disagree; empty if nowhere."""
+    project = pyproject["project"]["name"]
+    declared = [Requirement(text) for text in pyproject["project"]["dependencies"]]
+    header, pins = _parse_lock(lock, project)
+    problems = []
+    if LOCK_COMMAND not in header:
+        problems.append(f"the lock's header does not name the command `{LOCK_COMMAND}`")
+
+    for pin in pins:
+        if _pinned_version(pin) is None:
+            problems.append(f"{pin.requirement}: not pinned to one version (==)")
+        if not any(SHA256.fullmatch(value) for value in pin.hashes):
+            problems.append(f"{pin.requirement}: no sha256 hash")
+
+    # Every declared requirement, wherever its marker applies: exactly one pin, at a version
+    # its specifier allows, with its extras; and a package only the project needs is pinned
+    # where the project needs it, nowhere else.
+    # (Each problem found in some environments is reported once, naming them.)
+    where: dict[str, list[str]] = {}
+    for environment_name, environment in _environments().items():
+        found_here: list[str] = []
+        applying = [pin for pin in pins if pin.applies(environment)]
+        for name in sorted({pin.name for pin in applying}):
+            if sum(pin.name == name for pin in applying) > 1:
+                found_here.append(f"{name}: more than one pin for {{where}}")
+        for requirement in declared:
+            name = canonicalize_name(requirement.name)
+            wanted = requirement.marker is None or requirement.marker.evaluate(environment)
+            found = [pin for pin in applying if pin.name == name]
+            if wanted and not found:
+                found_here.append(f"{requirement}: not pinned for {{where}}")
+            elif wanted:
+                version = _pinned_version(found[0])
+                if version and not requirement.specifier.contains(version, prereleases=True):
+                    found_here.append(f"{requirement}: the lock pins {version} for {{where}}")
+                if not requirement.extras <= found[0].requirement.extras:
+                    found_here.append(
+                        f"{requirement}: the lock's {found[0].requirement} lacks its extras"
+                    )
+            elif found and set(found[0].via) == {project}:
+                found_here.append(
+                    f"{requirement}: pinned for {{where}}, where its marker excludes it"
+                )
+        for problem in found_here:
+            where.setdefault(problem, []).append(environment_name)
+    problems += [problem.format(where=", ".join(names)) for problem, names in where.items()]
+
+    # Every pin is needed: the declared requirements, and what they need, transitively
+    # (the `# via` lines of each pin name what needs it).
+    declared_names = {canonicalize_name(requirement.name) for requirement in declared}
+    for pin in pins:
+        if project in pin.via and pin.name not in declared_names:
+            problems.append(f"{pin.requirement}: locked for {project}, which does not declare it")
+    needed = set(declared_names)
+    while grown := {p.name for p in pins if p.name not in needed and needed & set(p.via)}:
+        needed |= grown
+    problems += [
+        f"{p.requirement}: nothing declared needs it" for p in pins if p.name not in needed
+    ]
+    return problems
+
+
+def _pyproject() -> dict[str, Any]:
+    return tomllib.loads(PYPROJECT.read_text(encoding="utf-8"))
+
+
+def test_the_lock_agrees_with_pyproject() -> None:
+    problems = lock_disagreements(_pyproject(), LOCK.read_text(encoding="utf-8"))
+    assert not problems, (
+        "requirements.lock and pyproject.toml disagree; regenerate the lock with "
+        f"`{LOCK_COMMAND}` (docs/deployment.md):\n  " + "\n  ".join(problems)
+    )
+
+
+def test_the_lock_covers_the_image_pythons() -> None:
+    """The numbers the lock is judged on are the ones pyproject.toml and the image promise."""
+    minimum = next(iter(SpecifierSet(_pyproject()["project"]["requires-python"])))
+    assert (minimum.operator, minimum.version) == (">=", LOCK_PYTHONS[0])
+    assert f"--python-version {LOCK_PYTHONS[0]}" in LOCK_COMMAND and "--universal" in LOCK_COMMAND
+    base = _dockerfile_instructions()[0][1]  # the default base: BASE_IMAGE=python:3.12-slim
+    default = re.fullmatch(r"BASE_IMAGE=python:(\d+\.\d+)-slim", base)
+    assert default and default[1] in LOCK_PYTHONS, base
+
+
+def test_the_regenerate_command_is_documented() -> None:
+    assert LOCK_COMMAND in (ROOT / "docs" / "deployment.md").read_text(encoding="utf-8")
+
+
+#: How the two fall out of step: each changes (the declared dependencies, the lock's text),
+#: and the check must name what it finds (a pattern one of its problems matches).
+MUTATIONS: dict[str, tuple[Callable[[list[str], str], tuple[list[str], str]], str]] = {
+    "a bound the pin no longer meets": (
+        lambda deps, lock: (_replace(deps, "numpy", "numpy>=99"), lock),
+        r"^numpy>=99: the lock pins \S+ for linux-x86_64 CPython 3\.11",
+    ),
+    "a dependency added, not locked": (
+        lambda deps, lock: ([*deps, "rich>=13"], lock),
+        r"^rich>=13: not pinned for linux-x86_64",
+    ),
+    "an extra added, not locked": (
+        lambda deps, lock: (_replace(deps, "uvicorn", "uvicorn[standard]>=0.56"), lock),
+        r"^uvicorn\[standard\]>=0\.56: the lock's uvicorn==\S+ lacks its extras",
+    ),
+    "a marker widened": (
+        lambda deps, lock: (_replace(deps, "uvloop", "uvloop>=0.19"), lock),
+        r"^uvloop>=0\.19: not pinned for win32-amd64",
+    ),
+    "a marker narrowed": (
+        lambda deps, lock: (_replace(deps, "uvloop", "uvloop>=0.19; sys_platform=='linux'"), lock),
+        r"^uvloop.*: pinned for darwin-arm64 .*, where its marker excludes it",
+    ),
+    "a dependency removed, still locked": (
+        lambda deps, lock: (_replace(deps, "orjson", None), lock),
+        r"^orjson==\S+: locked for rotation-service, which does not declare it",
+    ),
+    "a pin nothing needs": (
+        lambda deps, lock: (deps, f"{lock}left-pad==1.0 --hash=sha256:{'0' * 64}\n# via nobody\n"),
+        r"^left-pad==1\.0: nothing declared needs it",
+    ),
+    "a pin without a hash": (
+        lambda deps, lock: (deps, re.sub(r"(?m)^(h11==\S+) \\\n(?:\s+--hash.*\n)+", r"\1\n", lock)),
+        r"^h11==\S+: no sha256 hash",
+    ),
+    "a pin not pinned": (
+        lambda deps, lock: (deps, lock.replace("\nh11==", "\nh11>=")),
+        r"^h11>=\S+: not pinned to one version",
+    ),
+    "a needed pin missing": (
+        lambda deps, lock: (deps, re.sub(r"(?ms)^httptools==.*?(?=^\S)", "", lock)),
+        r"^httptools>=0\.6: not pinned for linux-x86_64 CPython 3\.11",
+    ),
+    "a header without the command": (
+        lambda deps, lock: (deps, lock.replace("--generate-hashes ", "", 1)),
+        r"^the lock's header does not name the command",
+    ),
+}  # fmt: skip
+
+
+def _replace(dependencies: list[str], name: str, new: str | None) -> list[str]:
+    kept = [d for d in dependencies if canonicalize_name(Requirement(d).name) != name]
+    assert len(kept) == len(dependencies) - 1, f"{name} is not declared"
+    return kept + ([new] if new else [])
+
+
+@pytest.mark.parametrize("mutation", MUTATIONS)
+def test_the_lock_check_finds(mutation: str) -> None:
+    """The agreement check itself: each way out of step is caught, and named."""
+    change, expected = MUTATIONS[mutation]
+    pyproject = _pyproject()
+    lock = LOCK.read_text(encoding="utf-8")
+    assert not any(re.search(expected, problem) for problem in lock_disagreements(pyproject, lock))
+    pyproject["project"]["dependencies"], lock = change(pyproject["project"]["dependencies"], lock)
+    problems = lock_disagreements(pyproject, lock)
+    assert any(re.search(expected, problem) for problem in problems), problems
