@@ -147,7 +147,7 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
                 assert binary is not None
                 member = binary.answer_field
                 return npy_response(member, content[member], binary_out, answer_headers)
-            return json_response(content, answer_headers)
+            return json_response(content, answer_headers, large=size > LARGE_BODY_BYTES)
 
     if size <= LARGE_BODY_BYTES:
         return work()

@@ -29,8 +29,10 @@ raw request path, so unknown paths cannot grow the label set; they count as
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
+from typing import Any
 
 from prometheus_client import (
     CONTENT_TYPE_LATEST,
@@ -90,17 +92,28 @@ def route_of(scope: Scope) -> str:
     return path if isinstance(path, str) else "unmatched"
 
 
+@functools.cache
+def _children(route: str, status: int) -> tuple[Any, Any, Any, Any]:
+    """The labelled metrics of one (route, status): looked up once, not per request."""
+    reason = REASONS.get(status)
+    return (
+        REQUESTS.labels(route, str(status)),
+        DURATION.labels(route),
+        BATCH_SIZE.labels(route),
+        None if reason is None else REJECTIONS.labels(reason),
+    )
+
+
 def record(scope: Scope, status: int, seconds: float) -> None:
     """Count one answered request (see the module docstring)."""
-    route = route_of(scope)
-    REQUESTS.labels(route, str(status)).inc()
-    DURATION.labels(route).observe(seconds)
-    reason = REASONS.get(status)
-    if reason is not None:
-        REJECTIONS.labels(reason).inc()
+    requests, duration, batch_size, rejections = _children(route_of(scope), status)
+    requests.inc()
+    duration.observe(seconds)
+    if rejections is not None:
+        rejections.inc()
     size = scope.get("state", {}).get(BATCH_SIZE_KEY)
     if size is not None:
-        BATCH_SIZE.labels(route).observe(size)
+        batch_size.observe(size)
 
 
 def prepare_directory(directory: Path) -> None:

@@ -100,19 +100,41 @@ class PiecesResponse(Response):
         await send({"type": "http.response.body", "body": b"", "more_body": False})
 
 
-def json_response(content: Any, headers: dict[str, str] | None = None) -> Response:
+def json_response(
+    content: Any, headers: dict[str, str] | None = None, *, large: bool = True
+) -> Response:
     """200 with ``content`` as JSON; never NaN or infinity (422 instead).
 
     Content holding large arrays is written piece by piece (:func:`_json_pieces`),
-    the same bytes as one ``orjson.dumps``, without its growing buffer.
+    the same bytes as one ``orjson.dumps``, without its growing buffer. The
+    answer to a small request (``large=False``) is known to be small: written
+    in one piece without looking for large arrays.
     """
-    if _array_bytes(content) > SEND_CHUNK_BYTES:
+    if large and _array_bytes(content) > SEND_CHUNK_BYTES:
         _guard(_non_finite_leaf(content))
         return PiecesResponse(list(_json_pieces(content)), JSON_MEDIA_TYPE, headers or {})
     payload = orjson.dumps(content, option=_NUMPY, default=_contiguous)
     if len(payload) > _SMALL_ANSWER_BYTES or b"null" in payload:
         _guard(_non_finite_leaf(content))
-    return Response(payload, media_type=JSON_MEDIA_TYPE, headers=headers)
+    return JSONBytes(payload, headers)
+
+
+class JSONBytes(Response):
+    """A 200 JSON answer of bytes already written, its headers made in one step."""
+
+    media_type = JSON_MEDIA_TYPE
+
+    def __init__(self, payload: bytes, headers: dict[str, str] | None = None) -> None:
+        self.status_code = 200
+        self.background = None
+        self.body = payload
+        raw = [
+            (b"content-length", str(len(payload)).encode("latin-1")),
+            (b"content-type", b"application/json"),
+        ]
+        if headers:
+            raw += [(k.lower().encode("latin-1"), v.encode("latin-1")) for k, v in headers.items()]
+        self.raw_headers = raw
 
 
 def _array_bytes(content: Any) -> int:
