@@ -23,6 +23,7 @@ Targets (2 cores, one worker unless said):
   floor, benchmarks/floor_app.py, which this script starts too), and >= 0.85
   of the same server's GET /health; a single-vector apply >= 0.70 of
   GET /health;
+- what /metrics costs: convert with the metrics on >= 0.95 x with them off;
 - apply of 1e6 vectors as JSON, end to end, <= 1.5 x the same work done
   plainly in this process (orjson parse, to numpy, rotate, orjson serialise);
   the server's peak memory growth <= 8 x the body;
@@ -65,7 +66,7 @@ sys.path.insert(0, str(ROOT))
 from service import core  # noqa: E402  (the repository's own core, for the plain baseline)
 
 HOST = "127.0.0.1"
-SECTIONS = ("small", "json", "npy", "workers")
+SECTIONS = ("small", "metrics", "json", "npy", "workers")
 ROTATION = {"type": "axis_angle", "axis": [1, 2, 3], "angle": 0.7}
 SMALL_CALLS = {
     "health": ("GET", "/health", None),
@@ -140,6 +141,7 @@ class Server:
     process: subprocess.Popen[bytes] | None = None
     log: Any = None
     floor: bool = False
+    settings: dict[str, str] = field(default_factory=dict)  # more ROTATION_* variables
 
     def command(self) -> list[str]:
         if self.floor:
@@ -155,6 +157,7 @@ class Server:
             "ROTATION_PORT": str(self.port),
             "ROTATION_WORKERS": str(self.workers),
             "ROTATION_LOG_LEVEL": "warning",  # no access log line per request
+            **self.settings,
         }
         self.log = tempfile.TemporaryFile()
         self.process = subprocess.Popen(
@@ -446,6 +449,31 @@ def small_calls(run: Run, drive: Callable[..., Load], rounds: int, seconds: floa
     )
 
 
+def metrics_cost(run: Run, drive: Callable[..., Load], rounds: int, seconds: float) -> None:
+    """What counting every request for /metrics costs a small call."""
+    with Server() as counted, Server(settings={"ROTATION_METRICS": "false"}) as plain:
+        for server in (counted, plain):
+            check_small_answers(server.port)
+            drive(server.port, "convert", 1.0, 32)  # warm up
+        pairs = []
+        for _ in range(rounds):
+            with_metrics = drive(counted.port, "convert", seconds, 32)
+            without = drive(plain.port, "convert", seconds, 32)
+            run.errors += with_metrics.errors + without.errors
+            pairs.append((with_metrics.requests_per_second, without.requests_per_second))
+    ratio = median_ratio(pairs)
+    run.rows.append(
+        Row(
+            "convert with metrics vs without",
+            f"{statistics.median(a for a, _ in pairs):,.0f} vs "
+            f"{statistics.median(b for _, b in pairs):,.0f} req/s",
+            ">= 0.95",
+            ratio,
+            ratio >= 0.95,
+        )
+    )
+
+
 def workers(run: Run, drive: Callable[..., Load], rounds: int, seconds: float) -> None:
     with Server(workers=1) as one, Server(workers=2) as two:
         for server in (one, two):
@@ -713,6 +741,9 @@ def main() -> int:
         if "small" in only:
             with section("small calls: GET /health, convert, apply, alternating"):
                 small_calls(run, drive, rounds, seconds)
+        if "metrics" in only:
+            with section("convert with and without metrics, alternating"):
+                metrics_cost(run, drive, rounds, seconds)
         if "json" in only:
             with section(f"apply of {args.vectors} vectors as JSON, and the same work in-process"):
                 expected = big_json(run, vectors, repeats)

@@ -57,6 +57,9 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
         redoc_url=None,
         # Operation ids name SDK functions: `health`, not FastAPI's `health_health_get`.
         generate_unique_id_function=lambda route: route.name,
+        # The service's own metrics are Prometheus's (/metrics); FastAPI's OpenTelemetry
+        # hooks would look for a configured provider on every request.
+        telemetry={"tracing": False, "metrics": False, "logs": False},
     )
     settings = settings or get_settings()
     application.state.settings = settings

@@ -36,6 +36,7 @@ def test_the_benchmark_measures_every_target_and_exits_zero(tmp_path: Path) -> N
         "small convert vs plain FastAPI GET, stock uvicorn",
         "small convert vs GET /health",
         "small apply vs GET /health",
+        "convert with metrics vs without",
         "apply 1e3 JSON vs in-process plain",
         "apply 1e3 JSON peak memory / body",
         "apply 1e3 .npy throughput",

@@ -7,17 +7,19 @@ files in that folder and a scrape, whichever worker answers it, adds them
 all up (prometheus-client's multiprocess mode): counters and histograms sum
 over every worker that ever ran, the in-flight gauge over the live ones.
 
-Recorded by :class:`~.logging_json.ObservingMiddleware` once a request is
-answered (the middleware that writes the access line): nothing is counted on
-the event loop before the answer is sent, and each record is a few
-increments of memory-mapped floats.
+Recorded by :class:`~.observe.ObservingMiddleware` once a request is
+answered (the middleware that writes the access line): a request is tallied
+in memory, and the tally written to the metrics in aggregate five times a
+second and before each scrape (:class:`_Tally`), off the request's path.
 
 - ``rotation_requests_total{route, status}``: answers; ``status`` is the HTTP
   status, or ``499`` for a client that hung up before the answer;
 - ``rotation_request_duration_seconds{route}``: first byte in to last byte out;
 - ``rotation_batch_size{route}``: N of batched requests (a single item is not
   a batch and is not observed);
-- ``rotation_request_bodies_in_flight``: bodies being received right now;
+- ``rotation_request_bodies_in_flight``: bodies being received right now (from
+  a first piece that says more is coming to the last piece: a body that
+  arrives in one piece is not waited for, and not counted);
 - ``rotation_rejections_total{reason}``: 408 ``body_timeout``, 413
   ``too_large``, 415 ``media_type``, 422 ``invalid``, 503 ``unavailable``,
   and ``client_closed`` for a client that hung up.
@@ -29,8 +31,13 @@ raw request path, so unknown paths cannot grow the label set; they count as
 
 from __future__ import annotations
 
+import bisect
+import collections
 import functools
+import math
 import os
+import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -79,7 +86,7 @@ BATCH_SIZE = Histogram(
 )
 BODIES_IN_FLIGHT = Gauge(
     "rotation_request_bodies_in_flight",
-    "Request bodies being received now.",
+    "Request bodies being received now (those that arrive in more than one piece).",
     multiprocess_mode="livesum",
 )
 REJECTIONS = Counter("rotation_rejections", "Requests refused, by reason.", ["reason"])
@@ -104,16 +111,83 @@ def _children(route: str, status: int) -> tuple[Any, Any, Any, Any]:
     )
 
 
+class _Tally:
+    """Answered requests not yet written to the metrics, and the thread that writes them.
+
+    Writing a request to prometheus-client's memory-mapped values takes three
+    locked writes, about 10 µs in multiprocess mode: a few per cent of a small
+    call. So a request is only appended here (a fraction of a microsecond);
+    every ``INTERVAL`` seconds, and before each scrape, the tally is written in
+    aggregate: one increment per (route, status), one per histogram bucket hit.
+    A scrape therefore sees the other workers' counts up to ``INTERVAL`` late.
+    """
+
+    INTERVAL = 0.2
+
+    def __init__(self) -> None:
+        self.pending: list[tuple[str, int, float, int | None]] = []
+        self.swapping = threading.Lock()  # held for an append or a swap of ``pending``
+        self.lock = threading.Lock()  # one flush at a time
+        self.thread: threading.Thread | None = None
+
+    def add(self, route: str, status: int, seconds: float, size: int | None) -> None:
+        with self.swapping:
+            self.pending.append((route, status, seconds, size))
+        if self.thread is None:
+            self.thread = threading.Thread(target=self._run, name="metrics", daemon=True)
+            self.thread.start()
+
+    def _run(self) -> None:
+        while True:
+            time.sleep(self.INTERVAL)
+            self.flush()
+
+    def flush(self) -> None:
+        with self.lock:
+            with self.swapping:
+                taken, self.pending = self.pending, []
+            if not taken:
+                return
+            counts: collections.Counter[tuple[str, int]] = collections.Counter()
+            durations: dict[str, list[float]] = collections.defaultdict(list)
+            sizes: dict[str, list[float]] = collections.defaultdict(list)
+            for route, status, seconds, size in taken:
+                counts[route, status] += 1
+                durations[route].append(seconds)
+                if size is not None:
+                    sizes[route].append(size)
+            for (route, status), count in counts.items():
+                requests, _, _, rejections = _children(route, status)
+                requests.inc(count)
+                if rejections is not None:
+                    rejections.inc(count)
+            for route, observed in durations.items():
+                observe_all(DURATION.labels(route), observed)
+            for route, observed in sizes.items():
+                observe_all(BATCH_SIZE.labels(route), observed)
+
+
+def observe_all(histogram: Any, amounts: list[float]) -> None:
+    """``histogram.observe(a)`` for every amount, as one write per bucket hit.
+
+    prometheus-client keeps a histogram's sum and the count of each bucket (an
+    observation counts in the first bucket whose upper bound it does not
+    exceed) as values of its own; here each is increased once, by the total.
+    """
+    bounds = histogram._upper_bounds
+    hits = collections.Counter(bisect.bisect_left(bounds, amount) for amount in amounts)
+    histogram._sum.inc(math.fsum(amounts))
+    for index, count in hits.items():
+        histogram._buckets[index].inc(count)
+
+
+TALLY = _Tally()
+
+
 def record(scope: Scope, status: int, seconds: float) -> None:
-    """Count one answered request (see the module docstring)."""
-    requests, duration, batch_size, rejections = _children(route_of(scope), status)
-    requests.inc()
-    duration.observe(seconds)
-    if rejections is not None:
-        rejections.inc()
+    """Count one answered request (see the module docstring): tallied, written soon."""
     size = scope.get("state", {}).get(BATCH_SIZE_KEY)
-    if size is not None:
-        batch_size.observe(size)
+    TALLY.add(route_of(scope), status, seconds, size)
 
 
 def prepare_directory(directory: Path) -> None:
@@ -134,6 +208,7 @@ def _forget_dead_workers(directory: str) -> None:
 
 def exposition() -> bytes:
     """The metrics of every worker (or of this process), in the Prometheus text format."""
+    TALLY.flush()  # this worker's own requests, up to now
     directory = os.environ.get(MULTIPROCESS_DIRECTORY)
     if not directory:
         from prometheus_client import REGISTRY

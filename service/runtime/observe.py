@@ -33,17 +33,22 @@ class ObservingMiddleware:
         status = 0
         request_bytes = 0
         response_bytes = 0
-        receiving = self.count and _declares_a_body(scope)
-        if receiving:
-            metrics.BODIES_IN_FLIGHT.inc()
+        # A body counts as in flight from its first piece that says more is coming to
+        # its last (one that arrives whole is never waited for, and is not counted).
+        receiving = False
 
         async def counting_receive() -> Message:
             nonlocal request_bytes, receiving
             message = await receive()
             request_bytes += len(message.get("body", b""))
-            if receiving and not message.get("more_body", False):
-                receiving = False
-                metrics.BODIES_IN_FLIGHT.dec()
+            if self.count:
+                more = message.get("more_body", False)
+                if more and not receiving:
+                    receiving = True
+                    metrics.BODIES_IN_FLIGHT.inc()
+                elif receiving and not more:
+                    receiving = False
+                    metrics.BODIES_IN_FLIGHT.dec()
             return message
 
         async def counting_send(message: Message) -> None:
@@ -66,12 +71,3 @@ class ObservingMiddleware:
             if writing:
                 assert self.access_log is not None
                 self.access_log.log(scope, status, seconds, request_bytes, response_bytes)
-
-
-def _declares_a_body(scope: Scope) -> bool:
-    for name, value in scope["headers"]:
-        if name == b"content-length":
-            return value not in (b"0", b"")
-        if name == b"transfer-encoding":
-            return True
-    return False

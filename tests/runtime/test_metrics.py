@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import socket
 import time
 from typing import Any
@@ -12,7 +13,13 @@ from prometheus_client.parser import text_string_to_metric_families
 
 from service.app import create_app
 from service.runtime.settings import Settings
-from tests.live_server import free_port, kill_process_group, start_service, wait_ready
+from tests.live_server import (
+    free_port,
+    kill_process_group,
+    running_server,
+    start_service,
+    wait_ready,
+)
 
 CONVERT = "/v1/rotations/convert"
 QUARTER_TURN = {"rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 1.5}}
@@ -110,3 +117,43 @@ def test_two_workers_sum_their_counts_whichever_answers_the_scrape() -> None:
             assert value(found, "rotation_request_bodies_in_flight") == 0
     finally:
         kill_process_group(process)
+
+
+def test_a_body_still_arriving_is_in_flight_until_its_last_piece() -> None:
+    with running_server() as base:
+        port = int(base.rsplit(":", 1)[1])
+        body = json.dumps(QUARTER_TURN).encode()
+        with socket.create_connection(("127.0.0.1", port)) as raw:
+            raw.sendall(
+                b"POST /v1/rotations/convert HTTP/1.1\r\nHost: test\r\n"
+                b"Content-Type: application/json\r\nContent-Length: %d\r\n\r\n"
+                % len(body)
+                + body[:10]
+            )
+            time.sleep(0.3)
+            assert value(_scrape(base), "rotation_request_bodies_in_flight") == 1
+            raw.sendall(body[10:])
+            assert raw.recv(65536).startswith(b"HTTP/1.1 200")
+        assert value(_scrape(base), "rotation_request_bodies_in_flight") == 0
+
+
+def test_a_tally_writes_histograms_as_observing_each_amount_would() -> None:
+    """The aggregate write (prometheus-client's bucket values, increased by their hit
+    counts) gives the same exposition as one observe() per amount."""
+    from prometheus_client import CollectorRegistry, Histogram, generate_latest
+
+    from service.runtime.metrics import observe_all
+
+    amounts = [0.0, 0.0004, 0.0005, 0.0007, 0.003, 0.5, 1.0, 29.0, 31.0, 1e9]
+    registry = CollectorRegistry()
+    buckets = (0.0005, 0.001, 0.01, 1, 30)
+    one = Histogram("one", "each", ["route"], buckets=buckets, registry=registry)
+    batched = Histogram("batched", "all", ["route"], buckets=buckets, registry=registry)
+    for amount in amounts:
+        one.labels("r").observe(amount)
+    observe_all(batched.labels("r"), amounts)
+    exposed = samples(generate_latest(registry).decode())
+    for (name, labels), number in exposed.items():
+        if name.startswith("one_") and not name.endswith("_created"):
+            twin = ("batched_" + name.removeprefix("one_"), labels)
+            assert exposed[twin] == number, (name, labels)
