@@ -49,10 +49,11 @@ def matrix_from_quaternion(xp: Any, q: tuple[Any, ...], *, passive: bool = False
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
     n = (ww + xx) + (yy + zz)
+    # (+ 0.0: never -0.0 in a matrix, which would print as "-0.0".)
     rows = (
-        (((ww + xx) - (yy + zz)) / n, 2 * (xy - wz) / n, 2 * (xz + wy) / n),
-        (2 * (xy + wz) / n, ((ww + yy) - (xx + zz)) / n, 2 * (yz - wx) / n),
-        (2 * (xz - wy) / n, 2 * (yz + wx) / n, ((ww + zz) - (xx + yy)) / n),
+        (((ww + xx) - (yy + zz)) / n + 0.0, 2 * (xy - wz) / n + 0.0, 2 * (xz + wy) / n + 0.0),
+        (2 * (xy + wz) / n + 0.0, ((ww + yy) - (xx + zz)) / n + 0.0, 2 * (yz - wx) / n + 0.0),
+        (2 * (xz - wy) / n + 0.0, 2 * (yz + wx) / n + 0.0, ((ww + zz) - (xx + yy)) / n + 0.0),
     )
     return transpose(rows) if passive else rows
 

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from .arrays import FloatArray
-from .kernels import kernel
+from .errors import InvalidValueError
+from .kernels import ARRAYS, kernel
 from .matrix import matrix_from_quaternion
 from .quaternion import product, vector_norm
 from .unit import canonical, norm_of
@@ -80,26 +81,88 @@ def apply(q: FloatArray, vectors: FloatArray, *, passive: bool = False) -> Float
     """
     r = matrix_from_quaternion(q, passive=passive)
     v = np.asarray(vectors, dtype=np.float64)
-    # max |v_k| per vector; column by column, as a reduction over an axis of 3 is slow
-    # (43 ms for 1e6 vectors, against 6).
-    largest = np.maximum(np.maximum(np.abs(v[..., 0]), np.abs(v[..., 1])), np.abs(v[..., 2]))
-    exponent = None
-    # Two reductions settle the usual case (every vector in range); the mask only if not.
-    if largest.size and not (np.min(largest) >= _SAFE_LOW and np.max(largest) <= _SAFE_HIGH):
-        risky = (largest > _SAFE_HIGH) | ((largest < _SAFE_LOW) & (largest > 0))
-        if np.any(risky):
-            exponent = np.where(risky, np.frexp(largest)[1], 0)
-            v = np.ldexp(v, -exponent[..., None])
-    del largest  # an array's worth less at the peak, for large batches
-    if r.ndim == 2:
-        rotated = v @ r.T
-    elif v.ndim == 1:
-        rotated = r @ v
+    rotated: FloatArray | None
+    if r.ndim == 2 and v.ndim == 2:
+        # One rotation, many vectors: the range check and the product block by block,
+        # each block read from memory once for both (the check of a block that sits in
+        # the cache costs a third of the check of the whole array).
+        rotated, scaled = _checked_product(r, v)
     else:
-        rotated = np.einsum("nij,nj->ni", r, v)
-    if exponent is not None:
-        rotated = np.ldexp(rotated, exponent[..., None])
+        scaled = _extreme_rows(v)
+        rotated = None if scaled is not None else _product(r, v)
+    if scaled is not None:
+        risky, exponent = scaled
+        # Again, with the vectors beyond [2**-900, 2**1000] scaled by a power of two
+        # (exact); only a vector scaled down can come back beyond float64 (|R v| = |v|
+        # may exceed the largest float by up to √3).
+        with np.errstate(over="ignore"):  # found just below, and said which vector
+            again = np.ldexp(_product(r, np.ldexp(v, -exponent[..., None])), exponent[..., None])
+        rotated = again if rotated is None else np.where(risky[..., None], again, rotated)
+        where = ARRAYS.first(~np.isfinite(rotated).all(axis=-1))
+        if where is not None:
+            raise InvalidValueError("the rotated vector overflows float64", where)
     return np.asarray(rotated)
+
+
+#: Vectors per block of :func:`_checked_product`: 1.5 MB of them, a block and its
+#: column buffers in the cache.
+_BLOCK_ROWS = 1 << 16
+
+
+def _checked_product(r: FloatArray, v: FloatArray) -> tuple[FloatArray, tuple[Any, Any] | None]:
+    """(v Rᵀ, :func:`_extreme_rows` of v), v ``(N, 3)``, computed a block of rows at a time."""
+    rotated = np.empty_like(v)
+    rt = r.T
+    block = min(len(v), _BLOCK_ROWS)
+    largest, other = np.empty(block), np.empty(block)
+    low, high = np.inf, 0.0
+    with np.errstate(over="ignore", under="ignore"):  # risky rows are done again
+        for start in range(0, len(v), _BLOCK_ROWS):
+            rows = v[start : start + _BLOCK_ROWS]
+            n = len(rows)
+            big, small = largest[:n], other[:n]
+            np.abs(rows[:, 0], out=big)
+            np.abs(rows[:, 1], out=small)
+            np.maximum(big, small, out=big)
+            np.abs(rows[:, 2], out=small)
+            np.maximum(big, small, out=big)
+            low, high = min(low, float(big.min())), max(high, float(big.max()))
+            np.matmul(rows, rt, out=rotated[start : start + n])
+    in_range = not len(v) or (low >= _SAFE_LOW and high <= _SAFE_HIGH)
+    return rotated, None if in_range else _extreme_rows(v)
+
+
+def _product(r: FloatArray, v: FloatArray) -> FloatArray:
+    if r.ndim == 2:
+        return np.asarray(v @ r.T)
+    if v.ndim == 1:
+        return np.asarray(r @ v)
+    return np.asarray(np.einsum("nij,nj->ni", r, v))
+
+
+def _extreme_rows(v: FloatArray) -> tuple[Any, Any] | None:
+    """(risky, exponent) of the vectors whose largest component lies outside
+    [2**-900, 2**1000] (0 excepted), or None if there are none.
+
+    The largest |v_k| of each vector is found column by column into one buffer: a
+    reduction over an axis of 3 is slow (43 ms for 1e6 vectors, against 6), and so
+    is a new array per step; two reductions settle the usual case.
+    """
+    rows = v.reshape(-1, 3)
+    largest = np.abs(rows[:, 0])
+    other = np.abs(rows[:, 1])
+    np.maximum(largest, other, out=largest)
+    np.abs(rows[:, 2], out=other)
+    np.maximum(largest, other, out=largest)
+    del other
+    if not largest.size or (np.min(largest) >= _SAFE_LOW and np.max(largest) <= _SAFE_HIGH):
+        return None
+    risky = (largest > _SAFE_HIGH) | ((largest < _SAFE_LOW) & (largest > 0))
+    if not np.any(risky):
+        return None
+    exponent = np.where(risky, np.frexp(largest)[1], 0)
+    shape = v.shape[:-1]
+    return risky.reshape(shape), exponent.reshape(shape)
 
 
 def apply_one(

@@ -77,7 +77,10 @@ class PiecesResponse(Response):
 
     One large ``send`` would leave the part the socket did not take at once in
     the transport's buffer, a second copy of the answer; in pieces, the server
-    waits (flow control) whenever the client is slower than the loopback.
+    waits (flow control) whenever the client is slower than the loopback. The
+    pieces are views of the answer's own bytes, not copies (uvicorn writes what
+    it is given to the transport, which takes any bytes-like object; a piece the
+    socket does not take at once keeps the bytes it views alive).
     """
 
     def __init__(
@@ -95,7 +98,7 @@ class PiecesResponse(Response):
         await send({"type": "http.response.start", "status": 200, "headers": self.raw_headers})
         for part in self.parts:
             for start in range(0, len(part), SEND_CHUNK_BYTES):
-                piece = bytes(part[start : start + SEND_CHUNK_BYTES])
+                piece = part[start : start + SEND_CHUNK_BYTES]
                 await send({"type": "http.response.body", "body": piece, "more_body": True})
         await send({"type": "http.response.body", "body": b"", "more_body": False})
 
@@ -110,6 +113,7 @@ def json_response(
     answer to a small request (``large=False``) is known to be small: written
     in one piece without looking for large arrays.
     """
+    _no_negative_zero(content)
     if large and _array_bytes(content) > SEND_CHUNK_BYTES:
         _guard(_non_finite_leaf(content))
         return PiecesResponse(list(_json_pieces(content)), JSON_MEDIA_TYPE, headers or {})
@@ -135,6 +139,17 @@ class JSONBytes(Response):
         if headers:
             raw += [(k.lower().encode("latin-1"), v.encode("latin-1")) for k, v in headers.items()]
         self.raw_headers = raw
+
+
+def _no_negative_zero(content: Any) -> None:
+    """Large float arrays of an answer without -0.0 (orjson would write "-0.0"), in place:
+    -0.0 + 0.0 is 0.0, and the answer's arrays are its own (a copy of a million vectors
+    would be one more array's worth of peak memory)."""
+    if isinstance(content, dict):
+        for value in content.values():
+            _no_negative_zero(value)
+    elif isinstance(content, np.ndarray) and content.dtype.kind == "f" and content.flags.writeable:
+        np.add(content, 0.0, out=content)
 
 
 def _array_bytes(content: Any) -> int:

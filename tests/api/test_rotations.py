@@ -1050,3 +1050,28 @@ def test_apply_batch_size_mismatch(client: Any, rotation_n: int, vector_n: int) 
         "vectors": [[1.0, 2.0, 3.0]] * vector_n,
     }
     problem(post(client, "apply", body), 422, body)
+
+
+@pytest.mark.parametrize(
+    "rotation",
+    [
+        {"type": "quaternion", "wxyz": [1, -0.0, -0.0, -0.0]},
+        {"type": "quaternion", "wxyz": [[1, -0.0, 0, 0], [-0.0, 0, -1, 0]]},
+        {"type": "axis_angle", "axis": [0, 0, -1], "angle": -90, "degrees": True},
+        {"type": "euler", "sequence": "zyx", "angles": [[-180, -0.0, 90], [0, 0, -0.0]],
+         "intrinsic": True, "degrees": True},
+        {"type": "matrix", "matrix": [[-1, 0, 0], [0, -1, 0], [0, 0, 1]]},
+    ],
+)  # fmt: skip
+@pytest.mark.parametrize("convention", ["active", "passive"])
+def test_no_answer_writes_negative_zero(client: Any, rotation: Any, convention: str) -> None:
+    output = {"include": ["quaternion", "matrix", "axis_angle", "rotation_vector", "euler"]}
+    for path, body in (
+        ("convert", {"rotation": rotation, "output": output}),
+        ("inverse", {"rotation": rotation, "output": output}),
+        ("apply", {"rotation": rotation, "vectors": [[-0.0, 0, 1], [0, -0.0, -0.0]]}),
+        ("apply", {"rotation": rotation, "vectors": [-0.0, 0, -0.0]}),
+    ):
+        response = client.post(f"/v1/rotations/{path}", json={**body, "convention": convention})
+        assert response.status_code == 200, response.text
+        assert b"-0.0" not in response.content, (path, response.text)

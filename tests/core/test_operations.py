@@ -293,3 +293,28 @@ def test_compose_of_many_rotations_is_unit(rotations: np.ndarray, intrinsic: boo
     for q in rotations[1:]:
         expected = expected * to_scipy(q) if intrinsic else to_scipy(q) * expected
     assert_same_rotation(got, from_scipy(expected), tol=1e-12)
+
+
+def test_apply_of_a_large_batch_with_extreme_vectors_is_each_vectors_own() -> None:
+    """Over several blocks of the checked product: the vectors at
+    extreme scales are still rotated as the one-vector path rotates them."""
+    from service.core.operations import _BLOCK_ROWS
+
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=(2 * _BLOCK_ROWS + 5, 3))
+    v[7] *= 2.0**1010
+    v[8] *= 2.0**-1030
+    v[9] = [1e-320, 0.0, -3e-322]
+    v[-1] = 0.0
+    q = core.quaternion_from_axis_angle([1.0, -2.0, 0.5], 2.0)
+    batch = core.apply(q, v)
+    for row in (0, 7, 8, 9, len(v) - 1):
+        # A batch's product and one vector's may round differently (BLAS), by an ulp.
+        size = float(np.max(np.abs(v[row])))
+        np.testing.assert_allclose(batch[row], core.apply(q, v[row]), rtol=0, atol=4 * EPS * size)
+    big = v.copy()
+    big[11] = [1.7e308, 1.7e308, 0.0]
+    turn = core.quaternion_from_axis_angle([0, 0, 1], 0.7)
+    with pytest.raises(core.InvalidValueError) as overflow:
+        core.apply(turn, big)
+    assert overflow.value.path == (11,)

@@ -7,7 +7,8 @@ from typing import Any
 import numpy as np
 
 from ... import core
-from ...wire.problems import Path, invalid
+from ...core import InvalidValueError
+from ...wire.problems import Path, invalid, problem_from_core
 from ..endpoint import Binary, Operation
 from ..representations import run_for
 from ..rotations import Batches, rotation_quaternion, rotation_quaternions, rotation_result
@@ -55,15 +56,15 @@ def apply(request: rs.ApplyRequest, batches: Batches) -> dict[str, Any]:
     passive = request.convention == "passive"
     q = _rotation(request, batches)
     batches.record(("vectors",), request.vectors)
-    if isinstance(q, tuple) and isinstance(request.vectors, tuple):
-        rotated: Any = core.apply_one(q, request.vectors, passive=passive)
-    else:
-        rotated = core.apply(np.asarray(q), request.vectors, passive=passive)
-    require_finite(rotated, ("vectors",), "the rotated vectors overflow float64")
+    try:
+        if isinstance(q, tuple) and isinstance(request.vectors, tuple):
+            rotated: Any = core.apply_one(q, request.vectors, passive=passive)
+        else:
+            rotated = core.apply(np.asarray(q), request.vectors, passive=passive)
+    except InvalidValueError as error:
+        raise problem_from_core(error.within("vectors")) from None
     if isinstance(rotated, np.ndarray):
-        # In place (-0.0 + 0.0 is 0.0): rotated is the core's own new array, and a copy
-        # of a million vectors would be one more array's worth of peak memory.
-        return {"vectors": np.add(rotated, 0.0, out=rotated)}
+        return {"vectors": rotated}  # -0.0 is written 0.0 by the JSON writer, in place
     return {"vectors": [value + 0.0 for value in rotated]}
 
 
