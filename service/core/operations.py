@@ -77,7 +77,8 @@ def apply(q: FloatArray, vectors: FloatArray, *, passive: bool = False) -> Float
     exact where its entries are, so a quarter turn maps axes exactly to axes):
     a 3×3 product per vector is the cheapest exact form for large batches (BLAS
     for a single rotation). ``q`` is ``(4,)`` or ``(N, 4)``; ``vectors`` is
-    ``(3,)`` or ``(N, 3)``.
+    ``(3,)`` or ``(N, 3)``. A vector that is not finite raises :class:`InvalidValueError`
+    at its place (found by the range check, at no cost where every vector is in range).
     """
     r = matrix_from_quaternion(q, passive=passive)
     v = np.asarray(vectors, dtype=np.float64)
@@ -115,7 +116,7 @@ def _checked_product(r: FloatArray, v: FloatArray) -> tuple[FloatArray, tuple[An
     rt = r.T
     block = min(len(v), _BLOCK_ROWS)
     largest, other = np.empty(block), np.empty(block)
-    low, high = np.inf, 0.0
+    in_range = True
     with np.errstate(over="ignore", under="ignore"):  # risky rows are done again
         for start in range(0, len(v), _BLOCK_ROWS):
             rows = v[start : start + _BLOCK_ROWS]
@@ -126,9 +127,9 @@ def _checked_product(r: FloatArray, v: FloatArray) -> tuple[FloatArray, tuple[An
             np.maximum(big, small, out=big)
             np.abs(rows[:, 2], out=small)
             np.maximum(big, small, out=big)
-            low, high = min(low, float(big.min())), max(high, float(big.max()))
+            # (A NaN fails both comparisons, so it is found on the slow path too.)
+            in_range = in_range and big.min() >= _SAFE_LOW and big.max() <= _SAFE_HIGH
             np.matmul(rows, rt, out=rotated[start : start + n])
-    in_range = not len(v) or (low >= _SAFE_LOW and high <= _SAFE_HIGH)
     return rotated, None if in_range else _extreme_rows(v)
 
 
@@ -142,12 +143,18 @@ def _product(r: FloatArray, v: FloatArray) -> FloatArray:
 
 def _extreme_rows(v: FloatArray) -> tuple[Any, Any] | None:
     """(risky, exponent) of the vectors whose largest component lies outside
-    [2**-900, 2**1000] (0 excepted), or None if there are none.
+    [2**-900, 2**1000] (0 excepted), or None if there are none;
+    :class:`InvalidValueError` at the first number that is not finite.
 
     The largest |v_k| of each vector is found column by column into one buffer: a
     reduction over an axis of 3 is slow (43 ms for 1e6 vectors, against 6), and so
     is a new array per step; two reductions settle the usual case.
     """
+    finite = np.isfinite(v)
+    where = ARRAYS.first(~finite)
+    if where is not None:
+        raise InvalidValueError("must be finite numbers", where)
+    del finite
     rows = v.reshape(-1, 3)
     largest = np.abs(rows[:, 0])
     other = np.abs(rows[:, 1])

@@ -75,8 +75,9 @@ class ItemArray:
         )
 
     def checked(self, array: np.ndarray, field: str) -> np.ndarray:
-        """``array`` (from a .npy body) if it is an item or a batch of items, all finite;
-        else :class:`~service.core.InvalidValueError`, as for a JSON array."""
+        """``array`` (from a .npy body) if it is an item or a batch of items; else
+        :class:`~service.core.InvalidValueError`, as for a JSON array. Its values are
+        the core's to check (finite, in range), as they are for any array it takes."""
         fixed = tuple(n for n in self.shape if n is not None)
         item_shape = array.shape[-len(self.shape) :] if self.shape else ()
         fits = len(fixed) == len(self.shape) and tuple(item_shape) == fixed
@@ -90,11 +91,6 @@ class ItemArray:
             raise InvalidValueError(
                 f"expected {self.expected_for(field)} or a batch of {self.batch_text()}, got {got}"
             )
-        finite = np.isfinite(array)
-        if not finite.all():
-            flat = int(np.argmin(finite.ravel()))
-            where = tuple(int(i) for i in np.unravel_index(flat, array.shape))
-            raise InvalidValueError("must be a finite number", where)
         return array
 
     def item_schema(self) -> dict[str, Any]:
