@@ -24,10 +24,11 @@ Targets (2 cores, one worker unless said):
   of the same server's GET /health; a single-vector apply >= 0.70 of
   GET /health;
 - what /metrics costs: convert with the metrics on >= 0.95 x with them off;
-- apply of 1e6 vectors as JSON, end to end, <= 1.5 x the same work done
+- apply of 1e6 vectors as JSON, end to end, <= 1.0 x the same work done
   plainly in this process (orjson parse, to numpy, rotate, orjson serialise);
-  the server's peak memory growth <= 8 x the body;
-- apply of 1e6 vectors as .npy (body and answer): >= 1e7 vectors/s end to end
+  the server's peak memory growth <= 4 x the body, and so for a convert of
+  1e6 quaternions to every default representation;
+- apply of 1e6 vectors as .npy (body and answer): >= 1.5e7 vectors/s end to end
   (the client's np.load of the answer included; the median of warm requests),
   peak memory growth <= 3 x (the worst request, the first on a fresh server
   included);
@@ -570,9 +571,9 @@ def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
         Row(
             f"apply {label} JSON vs in-process plain",
             f"{statistics.median(served):.3f} vs {statistics.median(baseline):.3f} s",
-            "<= 1.50",
+            "<= 1.00",
             ratio,
-            ratio <= 1.50,
+            ratio <= 1.00,
         )
     )
     worst = max(growths)
@@ -580,9 +581,9 @@ def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
         Row(
             f"apply {label} JSON peak memory / body",
             f"{worst / 1e6:.0f} MB / {len(body) / 1e6:.1f} MB",
-            "<= 8.0",
+            "<= 4.0",
             worst / len(body),
-            worst / len(body) <= 8.0,
+            worst / len(body) <= 4.0,
         )
     )
     run.notes.append(
@@ -595,6 +596,57 @@ def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
         + " MB"
     )
     return rotated
+
+
+def big_convert(run: Run, n: int, repeats: int) -> None:
+    """A convert of n quaternions to every default representation, as JSON: its peak memory."""
+    # Six decimals, so that a million of them fit the 64 MiB body limit (~50 MB).
+    quaternions = np.round(np.random.default_rng(11).normal(size=(n, 4)), 6)
+    body = orjson.dumps(
+        {"rotation": {"type": "quaternion", "wxyz": quaternions}}, option=orjson.OPT_SERIALIZE_NUMPY
+    )
+    headers = {"Content-Type": "application/json"}
+    growths: list[int] = []
+    took: list[float] = []
+    with Server(workers=1) as server:
+        assert server.process is not None
+        for _ in range(repeats):
+            start = time.perf_counter()
+            (status, _, answer), growth, method = peak_growth(
+                server.process.pid,
+                lambda: request(server.port, "POST", "/v1/rotations/convert", body, headers),
+            )
+            took.append(time.perf_counter() - start)
+            growths.append(growth)
+            if status != 200:
+                raise BenchmarkError(f"JSON convert of {n} answered {status}: {answer[:300]!r}")
+    document = orjson.loads(answer)["rotation"]
+    wxyz = np.array(document["quaternion"]["wxyz"])
+    expected = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
+    expected *= np.where(expected[:, :1] < 0, -1.0, 1.0)
+    if wxyz.shape != (n, 4) or not np.allclose(wxyz, expected, rtol=0, atol=1e-15):
+        raise BenchmarkError("the JSON convert answer's quaternions are not the inputs' own")
+    if np.array(document["matrix"]).shape != (n, 3, 3):
+        raise BenchmarkError("the JSON convert answer has no matrix per quaternion")
+    worst = max(growths)
+    label = f"{n:.0e}".replace("e+0", "e")
+    run.rows.append(
+        Row(
+            f"convert {label} JSON peak memory / body",
+            f"{worst / 1e6:.0f} MB / {len(body) / 1e6:.1f} MB",
+            "<= 4.0",
+            worst / len(body),
+            worst / len(body) <= 4.0,
+        )
+    )
+    run.notes.append(
+        f"JSON convert: {len(body) / 1e6:.1f} MB body, {len(answer) / 1e6:.0f} MB answer; "
+        "end to end "
+        + " ".join(f"{t:.3f}" for t in took)
+        + f" s; peak growth ({method}) "
+        + " ".join(f"{g / 1e6:.0f}" for g in growths)
+        + " MB"
+    )
 
 
 def big_binary(run: Run, vectors: np.ndarray, repeats: int, expected: np.ndarray) -> None:
@@ -637,9 +689,9 @@ def big_binary(run: Run, vectors: np.ndarray, repeats: int, expected: np.ndarray
         Row(
             f"apply {label} .npy throughput",
             f"{rate:.3g} vectors/s ({best * 1e3:.0f} ms)",
-            ">= 1e7/s",
-            rate / 1e7,
-            rate >= 1e7,
+            ">= 1.5e7/s",
+            rate / 1.5e7,
+            rate >= 1.5e7,
         )
     )
     worst = max(growths)
@@ -747,6 +799,8 @@ def main() -> int:
         if "json" in only:
             with section(f"apply of {args.vectors} vectors as JSON, and the same work in-process"):
                 expected = big_json(run, vectors, repeats)
+            with section(f"convert of {args.vectors} quaternions as JSON"):
+                big_convert(run, args.vectors, repeats)
         elif "npy" in only:  # what the JSON answer would be: the core's own rotation
             expected = np.asarray(core.apply(_rotation_quaternion(), vectors))
         if "npy" in only:

@@ -39,6 +39,7 @@ def test_the_benchmark_measures_every_target_and_exits_zero(tmp_path: Path) -> N
         "convert with metrics vs without",
         "apply 1e3 JSON vs in-process plain",
         "apply 1e3 JSON peak memory / body",
+        "convert 1e3 JSON peak memory / body",
         "apply 1e3 .npy throughput",
         "apply 1e3 .npy peak memory / body",
         "convert, 2 workers vs 1",

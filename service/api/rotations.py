@@ -15,7 +15,7 @@ calls rather than a million.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from functools import cache
 from typing import Any
 
@@ -25,7 +25,15 @@ from pydantic import BaseModel
 from .. import core
 from ..core import InvalidValueError
 from ..wire.problems import Path, ProblemError, pointer, problem_from_core
-from .representations import BY_MODEL, MANY, ONE, REGISTRY, OutputOptions, run_for
+from .representations import (
+    BY_MODEL,
+    MANY,
+    ONE,
+    REGISTRY,
+    OutputOptions,
+    Representation,
+    run_for,
+)
 from .schemas.arrays import ItemArray, item_of
 from .schemas.rotations import OutputSpec
 
@@ -160,15 +168,65 @@ def output_options(output: OutputSpec, convention: str) -> tuple[set[str], Outpu
     return include, options
 
 
+#: Batches from this many rotations on are answered a block at a time (:class:`Column`).
+LAZY_ROWS = 1 << 15
+#: Rotations per block of a :class:`Column`.
+BLOCK_ROWS = 1 << 14
+
+
 def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, Any]:
-    """The ``rotation`` answer of unit quaternion(s) ``q``, in the representations asked for."""
+    """The ``rotation`` answer of unit quaternion(s) ``q``, in the representations asked for.
+
+    A large batch's answer is made of :class:`Column` s, each computed from ``q`` a
+    block at a time as the answer is written: the answer never holds all its arrays
+    (for a million rotations, 160 MB of them), nor its text, at once.
+    """
     include, options = output_options(output, convention)
     run = run_for(q)
-    canonical = run(core.canonical, q)
-    result: dict[str, Any] = {
-        rep.tag: rep.from_quaternion(canonical, run, options)
-        for rep in REGISTRY
-        if rep.tag in include
-    }
+    reps = [rep for rep in REGISTRY if rep.tag in include]
+    result: dict[str, Any]
+    if run is MANY and len(q) >= LAZY_ROWS:
+        result = {rep.tag: _columns(rep, q, options) for rep in reps}
+    else:
+        canonical = run(core.canonical, q)
+        result = {rep.tag: rep.from_quaternion(canonical, run, options) for rep in reps}
     result["degrees"] = options.degrees
     return result
+
+
+class Column:
+    """One array of an answer: ``pick`` of ``rep``'s answer, computed a block at a time."""
+
+    def __init__(self, q: Any, rep: Representation, options: OutputOptions, pick: Path) -> None:
+        self.q, self.rep, self.options, self.pick = q, rep, options, pick
+
+    def blocks(self) -> Iterator[Any]:
+        for start in range(0, len(self.q), BLOCK_ROWS):
+            yield _picked(
+                _answer(self.rep, self.q[start : start + BLOCK_ROWS], self.options), self.pick
+            )
+
+
+def _answer(rep: Representation, q: Any, options: OutputOptions) -> Any:
+    return rep.from_quaternion(MANY(core.canonical, q), MANY, options)
+
+
+def _picked(answer: Any, path: Path) -> Any:
+    for key in path:
+        answer = answer[key]
+    return answer
+
+
+def _columns(rep: Representation, q: Any, options: OutputOptions) -> Any:
+    """``rep``'s answer for ``q`` with a :class:`Column` for each array in it (its shape
+    read off the answer for one rotation), and its other members (Euler's sequence) as
+    they are."""
+
+    def walk(sample: Any, path: Path) -> Any:
+        if isinstance(sample, dict):
+            return {key: walk(value, (*path, key)) for key, value in sample.items()}
+        if isinstance(sample, np.ndarray):
+            return Column(q, rep, options, path)
+        return sample
+
+    return walk(_answer(rep, q[:1], options), ())

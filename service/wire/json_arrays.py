@@ -112,7 +112,7 @@ def _batch_array(
         target = position + PIECE_BYTES
         found = separator.search(body, target, inner_end) if target < inner_end else None
         cut = inner_end if found is None else found.end() - 1  # the comma, or the end
-        chunk = _piece_array(bytes(memoryview(body)[position:cut]), field)
+        chunk = _piece_array(body, position, cut, field)
         if chunk is None:
             return None
         chunks.append(chunk)
@@ -125,17 +125,22 @@ def _batch_array(
         return None  # rows of different lengths in different pieces (Euler angles)
 
 
-def _piece_array(piece: bytes, field: ArrayField) -> FloatArray | None:
-    """The items of one piece (the text between the batch's brackets, or part of it)."""
+def _piece_array(
+    body: bytes | bytearray, start: int, stop: int, field: ArrayField
+) -> FloatArray | None:
+    """The items of one piece, ``body[start:stop]`` (the text between the batch's
+    brackets, or part of it): read where it lies, copied once (into brackets)."""
     for letter in (b"t", b"f", b'"'):
-        if letter in piece:
+        if body.find(letter, start, stop) >= 0:
             return None  # true, false or a string: numpy would read them as numbers
-    if has_long_number(piece):
+    if has_long_number(body, start, stop):
         return None  # the contract's rule, on the part the rest's screening does not see
     try:
-        values = orjson.loads(b"[" + piece + b"]")  # NaN and Infinity are not JSON to orjson
+        text = b"".join((b"[", memoryview(body)[start:stop], b"]"))
+        values = orjson.loads(text)  # NaN and Infinity are not JSON to orjson
     except orjson.JSONDecodeError:
         return None
+    del text
     try:
         array = _to_array(values, field.depth)
     except (ValueError, TypeError, OverflowError):

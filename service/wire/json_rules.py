@@ -51,16 +51,17 @@ def _bracket_depth(text: bytes | bytearray) -> int:
     return deepest
 
 
-def has_long_number(body: bytes | bytearray) -> bool:
-    """Whether the body has a run of more than MAX_NUMBER_LENGTH number characters.
+def has_long_number(body: bytes | bytearray, start: int = 0, stop: int | None = None) -> bool:
+    """Whether ``body[start:stop]`` has a run of more than MAX_NUMBER_LENGTH number
+    characters.
 
     Window by window: the last byte of a window of MAX_NUMBER_LENGTH + 1 that
     cannot be in a number (a comma, in numeric arrays, found by ``rfind``)
     ends any run there, so the next window starts after it; a window without
     one is a run too long. About one C call per thousand bytes.
     """
-    size = len(body)
-    position = 0
+    size = len(body) if stop is None else stop
+    position = start
     while size - position > MAX_NUMBER_LENGTH:
         end = position + MAX_NUMBER_LENGTH + 1
         cut = body.rfind(b",", position, end)

@@ -7,8 +7,8 @@ output buffer nor the socket's send buffer holds a second copy of them.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
-from typing import Any
+from collections.abc import Iterable, Iterator
+from typing import Any, Protocol
 
 import numpy as np
 import orjson
@@ -72,33 +72,51 @@ def _guard(leaf: tuple[str, ...] | None) -> None:
         )
 
 
+class Blocks(Protocol):
+    """An array of an answer written a block of rows at a time, each computed as it is
+    written: an answer of a million rotations never holds its text, nor all of its
+    arrays, at once. ``blocks()`` yields float (or bool) arrays of consecutive rows."""
+
+    def blocks(self) -> Iterator[np.ndarray]: ...
+
+
 class PiecesResponse(Response):
-    """A 200 whose body, known in advance, is sent in pieces of SEND_CHUNK_BYTES.
+    """A 200 whose body is sent in pieces of at most SEND_CHUNK_BYTES, as they come.
 
     One large ``send`` would leave the part the socket did not take at once in
     the transport's buffer, a second copy of the answer; in pieces, the server
     waits (flow control) whenever the client is slower than the loopback. The
     pieces are views of the answer's own bytes, not copies (uvicorn writes what
     it is given to the transport, which takes any bytes-like object; a piece the
-    socket does not take at once keeps the bytes it views alive).
+    socket does not take at once keeps the bytes it views alive). ``parts`` may
+    be made lazily (a generator): the answer is then sent chunked, its length
+    unknown until its end.
     """
 
     def __init__(
-        self, parts: Sequence[bytes | memoryview], media_type: str, headers: dict[str, str]
+        self,
+        parts: Iterable[bytes | memoryview],
+        media_type: str,
+        headers: dict[str, str],
+        length: int | None = None,
     ) -> None:
-        self.parts = [memoryview(part).cast("B") for part in parts]
+        self.parts = parts
         self.status_code = 200
         self.media_type = media_type
         self.background = None
         self.body = b""
-        length = sum(len(part) for part in self.parts)
-        self.init_headers({**headers, "content-length": str(length)})
+        if length is not None:
+            headers = {**headers, "content-length": str(length)}
+        self.init_headers(headers)
+        if length is None:  # init_headers adds a length of the empty body: not this one's
+            self.raw_headers = [h for h in self.raw_headers if h[0] != b"content-length"]
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         await send({"type": "http.response.start", "status": 200, "headers": self.raw_headers})
         for part in self.parts:
-            for start in range(0, len(part), SEND_CHUNK_BYTES):
-                piece = part[start : start + SEND_CHUNK_BYTES]
+            view = memoryview(part).cast("B")
+            for start in range(0, len(view), SEND_CHUNK_BYTES):
+                piece = view[start : start + SEND_CHUNK_BYTES]
                 await send({"type": "http.response.body", "body": piece, "more_body": True})
         await send({"type": "http.response.body", "body": b"", "more_body": False})
 
@@ -106,21 +124,28 @@ class PiecesResponse(Response):
 def json_response(
     content: Any, headers: dict[str, str] | None = None, *, large: bool = True
 ) -> Response:
-    """200 with ``content`` as JSON; never NaN or infinity (422 instead).
+    """200 with ``content`` as JSON; never NaN or infinity (422 instead), never -0.0.
 
-    Content holding large arrays is written piece by piece (:func:`_json_pieces`),
-    the same bytes as one ``orjson.dumps``, without its growing buffer. The
-    answer to a small request (``large=False``) is known to be small: written
-    in one piece without looking for large arrays.
+    Content holding large arrays, or :class:`Blocks`, is written piece by piece
+    as it is sent (:func:`_json_pieces`), the same bytes as one ``orjson.dumps``
+    of it, without its growing buffer. The answer to a small request
+    (``large=False``) is known to be small: written in one piece without
+    looking for large arrays.
     """
     _no_negative_zero(content)
-    if large and _array_bytes(content) > SEND_CHUNK_BYTES:
-        _guard(_non_finite_leaf(content))
-        return PiecesResponse(list(_json_pieces(content)), JSON_MEDIA_TYPE, headers or {})
+    if large and (_has_blocks(content) or _array_bytes(content) > SEND_CHUNK_BYTES):
+        _guard(_non_finite_leaf(content))  # the arrays at hand; Blocks check their own
+        return PiecesResponse(_json_pieces(content), JSON_MEDIA_TYPE, headers or {})
     payload = orjson.dumps(content, option=_NUMPY, default=_contiguous)
     if len(payload) > _SMALL_ANSWER_BYTES or b"null" in payload:
         _guard(_non_finite_leaf(content))
     return JSONBytes(payload, headers)
+
+
+def _has_blocks(content: Any) -> bool:
+    if isinstance(content, dict):
+        return any(_has_blocks(value) for value in content.values())
+    return hasattr(content, "blocks")
 
 
 class JSONBytes(Response):
@@ -163,19 +188,38 @@ _ROWS_PER_PIECE = 1 << 14
 
 
 def _json_pieces(value: Any) -> Iterator[bytes | memoryview]:
-    """``orjson.dumps(value)`` in pieces: large arrays a block of rows at a time."""
+    """``orjson.dumps(value)`` in pieces: large arrays a block of rows at a time, and
+    :class:`Blocks` as their blocks are computed (each checked finite, -0.0 cleared)."""
     if isinstance(value, dict):
         yield b"{"
         for index, (key, item) in enumerate(value.items()):
             yield (b"," if index else b"") + orjson.dumps(key) + b":"
             yield from _json_pieces(item)
         yield b"}"
+    elif hasattr(value, "blocks"):
+        yield b"["
+        first = True
+        for block in value.blocks():
+            if block.dtype.kind == "f":
+                if not np.isfinite(block).all():
+                    # The status is sent: all that is left is to end the answer short.
+                    raise ValueError("a result block is not finite in float64")
+                block = block + 0.0
+            if len(block):
+                text = orjson.dumps(np.ascontiguousarray(block), option=_NUMPY)
+                if not first:
+                    yield b","
+                yield memoryview(text)[1:-1]  # the rows, without their brackets: no copy
+                first = False
+        yield b"]"
     elif isinstance(value, np.ndarray) and value.ndim >= 1 and len(value) > _ROWS_PER_PIECE:
         yield b"["
         for start in range(0, len(value), _ROWS_PER_PIECE):
             block = np.ascontiguousarray(value[start : start + _ROWS_PER_PIECE])
             text = orjson.dumps(block, option=_NUMPY)
-            yield (b"," if start else b"") + text[1:-1]
+            if start:
+                yield b","
+            yield memoryview(text)[1:-1]  # the rows, without their brackets: no copy
         yield b"]"
     else:
         yield orjson.dumps(value, option=_NUMPY, default=_contiguous)
@@ -192,4 +236,6 @@ def npy_response(
     array = np.ascontiguousarray(values, dtype="<f8")
     _guard(None if np.isfinite(array).all() else (name,))
     data = array.data if array.size else b""  # a view of no bytes cannot be cast
-    return PiecesResponse([npy.header(array), data], media_type, headers or {})
+    header = npy.header(array)
+    length = len(header) + array.nbytes
+    return PiecesResponse([header, data], media_type, headers or {}, length)

@@ -1075,3 +1075,51 @@ def test_no_answer_writes_negative_zero(client: Any, rotation: Any, convention: 
         response = client.post(f"/v1/rotations/{path}", json={**body, "convention": convention})
         assert response.status_code == 200, response.text
         assert b"-0.0" not in response.content, (path, response.text)
+
+
+def test_a_large_batch_is_answered_a_block_at_a_time_the_same(client: Any) -> None:
+    """Past LAZY_ROWS the answer is computed while written, block by block: the same
+    answer as for the same rotations in smaller requests, to the bit."""
+    from service.api.rotations import BLOCK_ROWS, LAZY_ROWS
+
+    rng = np.random.default_rng(5)
+    n = LAZY_ROWS + BLOCK_ROWS // 2 + 3
+    wxyz = rng.normal(size=(n, 4)).tolist()
+    output = {
+        "include": ["quaternion", "matrix", "axis_angle", "rotation_vector"],
+        "euler": {"sequence": "zxz", "intrinsic": False},
+        "quaternion_order": "xyzw",
+        "degrees": True,
+    }
+    whole = client.post(
+        "/v1/rotations/convert",
+        json={"rotation": {"type": "quaternion", "wxyz": wxyz}, "output": output},
+    )
+    assert whole.status_code == 200 and "content-length" not in whole.headers  # streamed
+    answer = whole.json()["rotation"]
+    cut = LAZY_ROWS - 1
+    parts = [
+        client.post(
+            "/v1/rotations/convert",
+            json={"rotation": {"type": "quaternion", "wxyz": rows}, "output": output},
+        ).json()["rotation"]
+        for rows in (wxyz[:cut], wxyz[cut : 2 * cut], wxyz[2 * cut :])
+    ]
+
+    def joined(path: tuple[str, ...]) -> list[Any]:
+        out: list[Any] = []
+        for part in parts:
+            node = part
+            for key in path:
+                node = node[key]
+            out += node
+        return out
+
+    for path in (("quaternion", "xyzw"), ("matrix",), ("axis_angle", "axis"),
+                 ("axis_angle", "angle"), ("rotation_vector",), ("euler", "angles"),
+                 ("euler", "gimbal_lock")):  # fmt: skip
+        node = answer
+        for key in path:
+            node = node[key]
+        assert node == joined(path), path
+    assert answer["euler"]["sequence"] == "zxz" and answer["degrees"] is True
