@@ -44,10 +44,12 @@ from ..wire.body import (
 from ..wire.problems import CLIENT_CLOSED, ProblemError
 from ..wire.responses import json_response, npy_response
 from . import openapi_parts
+from .binary import BODY_HEADER, FIELDS_HEADER, Binary, parse_binary
 from .rotations import Batches
-from .validation import FIELDS_HEADER, LARGE_BODY_BYTES, parse, parse_binary
+from .validation import LARGE_BODY_BYTES, parse
 
 _FIELDS_HEADER_KEY = FIELDS_HEADER.lower().encode()
+_BODY_HEADER_KEY = BODY_HEADER.lower().encode()
 
 
 @dataclass(frozen=True)
@@ -57,16 +59,6 @@ class Limits:
     max_batch: int
     max_body_bytes: int
     body_timeout: float
-
-
-@dataclass(frozen=True)
-class Binary:
-    """An operation's ``.npy`` forms: the request field a ``.npy`` body stands for (its
-    other fields in the Rotation-Request header), and the answer member a ``.npy`` answer
-    holds (when Accept asks for it)."""
-
-    request_field: str
-    answer_field: str
 
 
 @dataclass(frozen=True)
@@ -122,6 +114,7 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
     binary_in = media_type in npy.BINARY_MEDIA_TYPES
     binary_out = None if binary is None else answer_type(headers.get(b"accept"))
     fields = headers.get(_FIELDS_HEADER_KEY)
+    body_pointer = headers.get(_BODY_HEADER_KEY)
     answer_headers = {} if binary is None else {"vary": "Accept"}
     size = len(body)
     held: list[bytes | bytearray] = [body]
@@ -133,7 +126,7 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
             data = held.pop()
             if binary_in:
                 assert binary is not None
-                parsed = parse_binary(operation.request, binary.request_field, data, fields)
+                parsed = parse_binary(operation.request, binary, data, fields, body_pointer)
             else:
                 parsed = parse(operation.request, data)
             del data
@@ -145,8 +138,8 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
                 request.state.batch_size = batches.size
             if binary_out is not None:
                 assert binary is not None
-                member = binary.answer_field
-                return npy_response(member, content[member], binary_out, answer_headers)
+                answer = binary.answer(content)
+                return npy_response(answer, binary_out, answer_headers)
             return json_response(content, answer_headers, large=size > LARGE_BODY_BYTES)
 
     if size <= LARGE_BODY_BYTES:

@@ -15,8 +15,7 @@ from pydantic import BaseModel
 
 from ..wire import npy
 from ..wire.problems import PROBLEM_MEDIA_TYPE
-from .schemas.arrays import item_of
-from .validation import FIELDS_HEADER
+from .binary import BODY_HEADER, FIELDS_HEADER
 
 if TYPE_CHECKING:
     from .endpoint import Operation
@@ -50,40 +49,47 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
 
 def request_body(operation: Operation) -> dict[str, Any]:
     """``openapi_extra`` documenting the request model as the JSON request body (and, for
-    a binary operation, the .npy body standing for its field, plus the header).
+    a binary operation, the .npy body standing for one of its arrays, plus the headers).
 
     The operations read the body themselves (:mod:`.endpoint`), so FastAPI does
     not see a body parameter; this puts the model back into the spec.
     """
     model = operation.request
-    binary_field = None if operation.binary is None else operation.binary.request_field
+    binary = operation.binary
     content: dict[str, Any] = {
         "application/json": {"schema": {"$ref": f"#/components/schemas/{model.__name__}"}}
     }
     extra: dict[str, Any] = {"requestBody": {"required": True, "content": content}}
-    if binary_field is None:
+    if binary is None:
         return extra
     # Documented as application/octet-stream, the binary type SDK generators know (a
     # generated client sends it); the server takes it and application/x-npy alike.
     content[npy.OCTET_STREAM] = {"schema": {"type": "string", "format": "binary"}}
     extra["requestBody"]["description"] = (
-        f"The {model.__name__} as JSON; or, for large batches, `{binary_field}` alone as a "
-        f".npy file (Content-Type {npy.MEDIA_TYPE} or {npy.OCTET_STREAM}; float64 or "
-        f"float32, shaped as one item or {_shape_of(model, binary_field)}; never unpickled) "
-        f"with every other field as one JSON object in the `{FIELDS_HEADER}` header."
+        f"The {model.__name__} as JSON; or, for large batches, one of its arrays as a .npy "
+        f"file (Content-Type {npy.MEDIA_TYPE} or {npy.OCTET_STREAM}; float64 or float32; "
+        f"never unpickled): {binary.body}, with every other field as one JSON object in "
+        f"the `{FIELDS_HEADER}` header. `{BODY_HEADER}` names another array the body "
+        "stands for."
+    )
+    leaves_out = binary.header_leaves_out
+    header_schema = (
+        _without(model, leaves_out)
+        if leaves_out
+        else {"$ref": f"#/components/schemas/{model.__name__}"}
     )
     extra["parameters"] = [
         {
             "name": FIELDS_HEADER,
             "in": "header",
             "required": False,
-            "description": f"With a .npy body only: the {model.__name__} fields other than "
-            f"`{binary_field}`, as one JSON object (validated as in a JSON request; errors "
-            "point into it). Omitted, it is {}.",
+            "description": f"With a .npy body only: the {model.__name__} fields but the "
+            "array the body stands for, as one JSON object (validated as in a JSON request; "
+            "errors point into it). Omitted, it is {}.",
             "schema": {
                 "type": "string",
                 "contentMediaType": "application/json",
-                "contentSchema": _without(model, binary_field),
+                "contentSchema": header_schema,
             },
             "examples": {
                 "axis_angle": {
@@ -92,15 +98,17 @@ def request_body(operation: Operation) -> dict[str, Any]:
                     '"angle": 90, "degrees": true}}',
                 }
             },
-        }
+        },
+        {
+            "name": BODY_HEADER,
+            "in": "header",
+            "required": False,
+            "description": "With a .npy body only: the member the body stands for, as a "
+            f"JSON pointer into the request (e.g. /rotation/xyzw). Omitted: {binary.body}.",
+            "schema": {"type": "string", "examples": ["/rotation/xyzw"]},
+        },
     ]
     return extra
-
-
-def _shape_of(model: type[BaseModel], field: str) -> str:
-    item = item_of(model.model_fields[field])
-    assert item is not None, f"{model.__name__}.{field} is not an array field"
-    return item.batch_text()
 
 
 def _without(model: type[BaseModel], field: str) -> dict[str, Any]:
@@ -121,7 +129,7 @@ def _without(model: type[BaseModel], field: str) -> dict[str, Any]:
 
 
 def binary_answers(operation: Operation) -> dict[int | str, dict[str, Any]]:
-    """The 200 and 415 answers of a binary operation.
+    """The 200, 406 and 415 answers of a binary operation.
 
     The .npy answer is described, not listed as a second 200 content type:
     generated clients would type every answer as "JSON or bytes", which breaks
@@ -129,14 +137,16 @@ def binary_answers(operation: Operation) -> dict[int | str, dict[str, Any]]:
     """
     model = operation.response
     assert operation.binary is not None
-    member = operation.binary.answer_field
-    shape = _shape_of(model, member)
     return {
         200: {
             "description": f"The {model.__name__} as JSON; with `Accept: {npy.MEDIA_TYPE}` (or "
-            f"{npy.OCTET_STREAM}), `{member}` alone as a .npy file of that Content-Type "
-            f"(float64, little-endian, C order, one item or {shape}), the answer also "
-            "varying by Accept.",
+            f"{npy.OCTET_STREAM}), {operation.binary.answers} as a .npy file of that "
+            "Content-Type (float64, little-endian, C order), the answer also varying by "
+            "Accept.",
+        },
+        406: {
+            "description": "Accept asks for a .npy answer, and the answer is not one array.",
+            "content": _PROBLEM_CONTENT,
         },
         415: {
             "description": f"Content-Type is not application/json, {npy.MEDIA_TYPE} or "

@@ -4,9 +4,7 @@ A JSON body is validated by pydantic from the raw bytes in one pass
 (``model_validate_json``, its Rust parser), with the contract's extra JSON
 rules screened by :mod:`service.wire.json_rules`; large numeric batches are
 parsed apart by :mod:`service.wire.json_arrays`, the model validating the
-rest. A ``.npy`` body (:mod:`service.wire.npy`) stands for one array field,
-the request's other fields coming as JSON in the ``Rotation-Request`` header,
-validated by the same model.
+rest. (A ``.npy`` body is :mod:`.binary`'s.)
 
 Errors: 400 when the body breaks a JSON rule; 422 listing each invalid value
 with an RFC 6901 pointer into the request (at most ``MAX_LISTED_ERRORS``).
@@ -17,24 +15,17 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
-import numpy as np
-import orjson
 from pydantic import BaseModel, ValidationError
 
-from ..core import InvalidValueError
-from ..wire import npy
 from ..wire.json_arrays import ArrayField, validate_with_arrays
 from ..wire.json_rules import MalformedJSONError, may_break_rules, strict_load
-from ..wire.problems import ProblemError, cut, pointer, problem_from_core
+from ..wire.problems import ProblemError, cut, pointer
 from .schemas.arrays import item_of
 
-#: The header that carries a binary request's other fields, as a JSON object.
-FIELDS_HEADER = "Rotation-Request"
 #: Bodies larger than this may hold large batches worth parsing apart.
 LARGE_BODY_BYTES = 64 * 1024
 #: At most this many entries in errors[]; the detail says how many there were.
 MAX_LISTED_ERRORS = 100
-_NUMPY = orjson.OPT_SERIALIZE_NUMPY
 
 
 @cache
@@ -57,7 +48,7 @@ def batch_fields(model: type[BaseModel]) -> tuple[ArrayField, ...]:
         if item is not None:
             add((name,), item.depth)
             continue
-        for nested in _models_in(info.annotation):
+        for nested in models_in(info.annotation):
             for inner, inner_info in nested.model_fields.items():
                 inner_item = item_of(inner_info)
                 if inner_item is not None:
@@ -65,7 +56,7 @@ def batch_fields(model: type[BaseModel]) -> tuple[ArrayField, ...]:
     return tuple(field for field in found.values() if field is not None)
 
 
-def _models_in(annotation: Any) -> list[type[BaseModel]]:
+def models_in(annotation: Any) -> list[type[BaseModel]]:
     """The models an annotation holds directly (through unions, aliases and Annotated,
     not lists: the items of a list are not members of the request object)."""
     from typing import get_args, get_origin
@@ -75,7 +66,7 @@ def _models_in(annotation: Any) -> list[type[BaseModel]]:
         return [annotation]
     if get_origin(annotation) in (list, tuple, set, frozenset, dict):
         return []
-    return [model for argument in get_args(annotation) for model in _models_in(argument)]
+    return [model for argument in get_args(annotation) for model in models_in(argument)]
 
 
 def parse(model: type[BaseModel], body: bytes | bytearray) -> Any:
@@ -95,48 +86,6 @@ def parse(model: type[BaseModel], body: bytes | bytearray) -> Any:
         return model.model_validate_json(body)
     except ValidationError as error:
         raise problem_from_validation(error, bytes(body)) from None
-
-
-def parse_binary(
-    model: type[BaseModel], name: str, body: bytes | bytearray, fields: bytes | None
-) -> Any:
-    """The request of a .npy body: the body is the array field ``name``; the other fields
-    are the JSON object of the Rotation-Request header, validated by the same model."""
-    item = item_of(model.model_fields[name])
-    assert item is not None, f"{model.__name__}.{name} is not an array field"
-    text = fields if fields is not None and fields.strip() else b"{}"
-    try:
-        document = strict_load(text)  # small: every JSON rule checked directly
-    except MalformedJSONError as malformed:
-        detail = str(malformed).replace("the body ", "it ", 1)
-        raise ProblemError(400, f"the {FIELDS_HEADER} header: {detail}") from None
-    try:
-        array = item.checked(npy.read(body), name)
-    except npy.MalformedNpyError as malformed:
-        raise ProblemError(400, str(malformed)) from None
-    except InvalidValueError as error:
-        raise problem_from_core(error.within(name)) from None
-    if isinstance(document, dict):
-        if name in document:
-            raise problem_from_core(
-                InvalidValueError(
-                    f"{name} is the .npy body; leave it out of the {FIELDS_HEADER} header",
-                    (name,),
-                )
-            )
-        # The header's object with a placeholder for the body's field: the model then
-        # checks every other field exactly as in a JSON request.
-        placeholder = np.zeros(tuple(n or 1 for n in item.shape))
-        if array.ndim > item.depth:
-            placeholder = placeholder[None]
-        member = b'"' + name.encode() + b'":' + orjson.dumps(placeholder, option=_NUMPY)
-        text = text.rstrip()[:-1] + (b"," if document else b"") + member + b"}"
-    try:
-        parsed = model.model_validate_json(text)
-    except ValidationError as error:
-        raise problem_from_validation(error, text) from None
-    object.__setattr__(parsed, name, array)
-    return parsed
 
 
 # --- pydantic's errors as problems ------------------------------------------------------

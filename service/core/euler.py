@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .angles import half_turn_sincos, wrap
-from .arrays import FloatArray, checked_array
+from .arrays import FloatArray
 from .errors import InvalidValueError
 from .exact import degrees_from_radians
 from .kernels import Kernel, kernel
@@ -83,7 +83,9 @@ def _from_euler(
 
 #: Euler angles to unit quaternions: one kernel per number of angles (their item
 #: shape), with options ``sequence`` (parsed), ``intrinsic`` and ``degrees``.
-FROM_EULER: dict[int, Kernel] = {k: kernel((k,), out=(4,))(_from_euler) for k in (1, 2, 3)}
+FROM_EULER: dict[int, Kernel] = {
+    k: kernel((k,), out=(4,), names=("angles",))(_from_euler) for k in (1, 2, 3)
+}
 
 
 def quaternion_from_euler(
@@ -91,9 +93,8 @@ def quaternion_from_euler(
 ) -> FloatArray:
     """Unit quaternion of an Euler sequence; ``angles`` is (k,) or (N, k), k = len(sequence)."""
     seq = parse_sequence(sequence)
-    checked = checked_array(angles, (len(seq),), f"angles of sequence {sequence!r}")
     result: FloatArray = FROM_EULER[len(seq)](
-        checked, sequence=seq, intrinsic=intrinsic, degrees=degrees
+        angles, sequence=seq, intrinsic=intrinsic, degrees=degrees
     )
     return result
 

@@ -20,6 +20,7 @@ TITLES = {
     400: "Malformed request body",
     404: "Not found",
     405: "Method not allowed",
+    406: "Not acceptable",
     408: "Request timeout",
     413: "Request too large",
     415: "Unsupported media type",

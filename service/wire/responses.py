@@ -226,15 +226,11 @@ def _json_pieces(value: Any) -> Iterator[bytes | memoryview]:
 
 
 def npy_response(
-    name: str,
-    values: Any,
-    media_type: str = npy.MEDIA_TYPE,
-    headers: dict[str, str] | None = None,
+    values: Any, media_type: str = npy.MEDIA_TYPE, headers: dict[str, str] | None = None
 ) -> Response:
-    """200 with ``values`` (the answer's member ``name``) as a float64 .npy file
-    (little-endian, C order)."""
+    """200 with ``values`` as a float64 .npy file (little-endian, C order)."""
     array = np.ascontiguousarray(values, dtype="<f8")
-    _guard(None if np.isfinite(array).all() else (name,))
+    _guard(None if np.isfinite(array).all() else ("the .npy answer",))
     data = array.data if array.size else b""  # a view of no bytes cannot be cast
     header = npy.header(array)
     length = len(header) + array.nbytes

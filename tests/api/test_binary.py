@@ -211,7 +211,7 @@ def test_other_media_types_are_415(app_client: TestClient, content_type: str) ->
     problem(post_npy(app_client, npy_bytes(vectors(2)), content_type=content_type), 415)
 
 
-@pytest.mark.parametrize("path", ["/v1/rotations/convert", "/v1/quaternions/norm"])
+@pytest.mark.parametrize("path", ["/v1/rotations/compose", "/v1/quaternions/norm"])
 def test_npy_elsewhere_is_415(app_client: TestClient, path: str) -> None:
     problem(post_npy(app_client, npy_bytes(vectors(2)), path=path), 415)
 

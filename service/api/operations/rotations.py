@@ -8,10 +8,17 @@ import numpy as np
 
 from ... import core
 from ...core import InvalidValueError
-from ...wire.problems import Path, invalid, problem_from_core
-from ..endpoint import Binary, Operation
-from ..representations import run_for
-from ..rotations import Batches, rotation_quaternion, rotation_quaternions, rotation_result
+from ...wire.problems import Path, ProblemError, invalid, problem_from_core
+from ..binary import BODY_HEADER, FIELDS_HEADER, Binary, one_array
+from ..endpoint import Operation
+from ..representations import BY_TAG, run_for
+from ..rotations import (
+    Batches,
+    array_fields,
+    rotation_quaternion,
+    rotation_quaternions,
+    rotation_result,
+)
 from ..schemas import rotations as rs
 
 
@@ -68,6 +75,47 @@ def apply(request: rs.ApplyRequest, batches: Batches) -> dict[str, Any]:
     return {"vectors": [value + 0.0 for value in rotated]}
 
 
+def _rotation_array(header: Any) -> Path:
+    """The member a .npy body of a conversion stands for, by default: the first array
+    of the rotation the header names (``wxyz`` of a quaternion, ``matrix``, ``vector``)."""
+    rotation = header.get("rotation") if isinstance(header, dict) else None
+    tag = rotation.get("type") if isinstance(rotation, dict) else None
+    model = BY_TAG.get(tag) if isinstance(tag, str) else None
+    if model is None:
+        raise ProblemError(
+            422,
+            "a .npy body stands for one array of the rotation: name the rotation's type in "
+            f"the {FIELDS_HEADER} header (or the member, in {BODY_HEADER})",
+            [{"pointer": "/rotation/type", "detail": "the rotation's type is needed"}],
+        )
+    return ("rotation", array_fields(model)[0][0])
+
+
+ONE_ARRAY = "quaternion, matrix, rotation_vector in output.include"
+
+
+def _rotation_answer(content: dict[str, Any]) -> Any:
+    rotation = {key: value for key, value in content["rotation"].items() if key != "degrees"}
+    return one_array(rotation, ONE_ARRAY)
+
+
+#: Conversions take a batch of rotations as .npy, and answer one representation as .npy.
+CONVERSIONS = Binary(
+    default_body=_rotation_array,
+    answer=_rotation_answer,
+    body="the rotation's array (by default its first: `wxyz` of a quaternion, `matrix`, "
+    "`angles`, `axis`, `vector`; the header's rotation names its type and leaves that "
+    "member out)",
+    answers=f"the one representation asked for ({ONE_ARRAY}): N × 4, N × 3 × 3 or N × 3",
+)
+VECTORS = Binary(
+    default_body=lambda header: ("vectors",),
+    answer=lambda content: one_array(content["vectors"], "vectors"),
+    body="`vectors` (3 or N × 3)",
+    answers="the rotated vectors (3 or N × 3)",
+    header_leaves_out="vectors",
+)
+
 PREFIX = "/v1/rotations"
 OPERATIONS = (
     Operation(
@@ -77,6 +125,7 @@ OPERATIONS = (
         request=rs.ConvertRequest,
         response=rs.RotationResponse,
         run=convert,
+        binary=CONVERSIONS,
     ),
     Operation(
         path=f"{PREFIX}/compose",
@@ -94,6 +143,7 @@ OPERATIONS = (
         request=rs.InverseRequest,
         response=rs.RotationResponse,
         run=inverse,
+        binary=CONVERSIONS,
     ),
     Operation(
         path=f"{PREFIX}/power",
@@ -103,6 +153,7 @@ OPERATIONS = (
         request=rs.PowerRequest,
         response=rs.RotationResponse,
         run=power,
+        binary=CONVERSIONS,
     ),
     Operation(
         path=f"{PREFIX}/apply",
@@ -112,6 +163,6 @@ OPERATIONS = (
         request=rs.ApplyRequest,
         response=rs.ApplyResponse,
         run=apply,
-        binary=Binary(request_field="vectors", answer_field="vectors"),
+        binary=VECTORS,
     ),
 )

@@ -29,6 +29,7 @@ REGISTRY: tuple[Representation, ...] = (
     euler.REPRESENTATION,
 )
 BY_MODEL: dict[type, Representation] = {rep.model: rep for rep in REGISTRY}
+BY_TAG: dict[str, type] = {rep.tag: rep.model for rep in REGISTRY}
 DEFAULT_INCLUDE = [rep.tag for rep in REGISTRY if rep.default_output]
 
 if TYPE_CHECKING:  # the derived types, as type checkers can see them
@@ -74,6 +75,8 @@ else:
     )
 
 __all__ = [
+    "BY_MODEL",
+    "BY_TAG",
     "DEFAULT_INCLUDE",
     "MANY",
     "ONE",

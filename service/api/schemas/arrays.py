@@ -78,10 +78,12 @@ class ItemArray:
         """``array`` (from a .npy body) if it is an item or a batch of items; else
         :class:`~service.core.InvalidValueError`, as for a JSON array. Its values are
         the core's to check (finite, in range), as they are for any array it takes."""
-        fixed = tuple(n for n in self.shape if n is not None)
-        item_shape = array.shape[-len(self.shape) :] if self.shape else ()
-        fits = len(fixed) == len(self.shape) and tuple(item_shape) == fixed
-        if not (fits and array.ndim in (self.depth, self.depth + 1)):
+        item_shape = array.shape[array.ndim - self.depth :] if array.ndim >= self.depth else ()
+        fits = array.ndim in (self.depth, self.depth + 1) and all(
+            size >= 1 if expected is None else size == expected
+            for size, expected in zip(item_shape, self.shape, strict=True)
+        )
+        if not fits:
             shape = " × ".join(map(str, array.shape)) if array.shape else "a number"
             got = (
                 f"{array.shape[0]} numbers"

@@ -1,0 +1,175 @@
+"""Requests and answers as ``.npy``: one array in the body, every other field in a header.
+
+A request whose Content-Type is ``application/x-npy`` (or
+``application/octet-stream``) carries one of its arrays as a ``.npy`` file
+(:mod:`service.wire.npy`); its other fields are one JSON object in the
+``Rotation-Request`` header, validated by the same model as a JSON request
+(the body's member stands there as a placeholder of its shape, then the
+array takes its place). Which member the body is: the ``Rotation-Body``
+header names it as a JSON pointer (``/rotation/xyzw``), or the operation's
+default does (apply: ``/vectors``; conversions: the rotation's first array,
+e.g. ``wxyz`` of a quaternion, ``matrix`` of a matrix).
+
+An answer is ``.npy`` when ``Accept`` asks for it (:func:`service.wire.body.answer_type`)
+and the answer is one array (apply's vectors; a conversion that includes exactly
+one of quaternion, matrix, rotation_vector); otherwise 406.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import orjson
+from pydantic import BaseModel, ValidationError
+
+from ..core import InvalidValueError
+from ..wire import npy
+from ..wire.json_rules import MalformedJSONError, strict_load
+from ..wire.problems import Path, ProblemError, pointer, problem_from_core
+from .schemas.arrays import ItemArray, item_of
+from .validation import batch_fields, models_in, problem_from_validation
+
+#: The header that carries a binary request's other fields, as a JSON object.
+FIELDS_HEADER = "Rotation-Request"
+#: The header that names, as a JSON pointer, the member a .npy body stands for.
+BODY_HEADER = "Rotation-Body"
+
+
+@dataclass(frozen=True)
+class Binary:
+    """An operation's ``.npy`` forms.
+
+    ``default_body`` says which member a ``.npy`` body stands for when the
+    request does not say (given the header's object); ``answer`` takes the
+    one array of an answer's content, or raises a 406 :class:`ProblemError`.
+    The rest says so in the spec: what the body is by default (``body``),
+    which top-level field the header then leaves out (``header_leaves_out``),
+    and what a ``.npy`` answer holds (``answers``).
+    """
+
+    default_body: Callable[[Any], Path]
+    answer: Callable[[dict[str, Any]], Any]
+    body: str
+    answers: str
+    header_leaves_out: str | None = None
+
+
+def parse_binary(
+    model: type[BaseModel],
+    binary: Binary,
+    body: bytes | bytearray,
+    fields: bytes | None,
+    body_pointer: bytes | None,
+) -> Any:
+    """The request of a ``.npy`` body (see the module docstring), or a 400/422 problem."""
+    text = fields if fields is not None and fields.strip() else b"{}"
+    try:
+        document = strict_load(text)  # small: every JSON rule checked directly
+    except MalformedJSONError as malformed:
+        detail = str(malformed).replace("the body ", "it ", 1)
+        raise ProblemError(400, f"the {FIELDS_HEADER} header: {detail}") from None
+    path = _body_path(model, binary, document, body_pointer)
+    try:
+        return _validated(model, document, path, npy.read(body))
+    except npy.MalformedNpyError as malformed:
+        raise ProblemError(400, str(malformed)) from None
+    except InvalidValueError as error:
+        raise problem_from_core(error.within(*path)) from None
+
+
+def _body_path(
+    model: type[BaseModel], binary: Binary, document: Any, body_pointer: bytes | None
+) -> Path:
+    arrays = {field.path for field in batch_fields(model)}
+    if body_pointer is None or not body_pointer.strip():
+        return binary.default_body(document)
+    named = body_pointer.decode("latin-1").strip()
+    path = tuple(part.replace("~1", "/").replace("~0", "~") for part in named.split("/")[1:])
+    if not named.startswith("/") or path not in arrays:
+        choices = ", ".join(sorted(pointer(p) for p in arrays))
+        raise ProblemError(
+            422,
+            f"the {BODY_HEADER} header names {named!r}: a .npy body stands for one of {choices}",
+            [{"pointer": "", "detail": f"{BODY_HEADER}: {named!r} is not an array field"}],
+        )
+    return path
+
+
+def _validated(model: type[BaseModel], document: Any, path: Path, array: np.ndarray) -> Any:
+    """``model`` from the header's object, with ``array`` at ``path``.
+
+    A placeholder of the array's shape (zeros, a single row of a batch) stands at
+    ``path`` while the model validates the rest, so that a wrong shape gets the
+    error it would get in JSON; then the array takes its place.
+    """
+    owner = document
+    for key in path[:-1]:
+        owner = owner.get(key) if isinstance(owner, dict) else None
+    item = _item_at(model, path, document)
+    if item is not None:
+        array = item.checked(array, str(path[-1]))  # the shape, said as for a JSON array
+    if isinstance(owner, dict):
+        if path[-1] in owner:
+            raise InvalidValueError(
+                f"{path[-1]} is the .npy body; leave it out of the {FIELDS_HEADER} header"
+            )
+        batched = item is None or array.ndim > item.depth
+        shape = (1, *array.shape[1:]) if batched and array.ndim else array.shape
+        owner[path[-1]] = np.zeros(shape).tolist()
+    text = orjson.dumps(document)
+    try:
+        parsed = model.model_validate_json(text)
+    except ValidationError as error:
+        raise problem_from_validation(error, text) from None
+    target: Any = parsed
+    for key in path[:-1]:
+        target = getattr(target, str(key))
+    # No validation on assignment: the placeholder was validated in its place; the
+    # values are the core's to check (finite, in range), as for any array it takes.
+    object.__setattr__(target, str(path[-1]), array)
+    return parsed
+
+
+def _item_at(model: type[BaseModel], path: Path, document: Any) -> ItemArray | None:
+    """The :class:`ItemArray` of the field at ``path`` (through the rotation named by the
+    header's ``type``, where the path passes a rotation), if the path leads to one."""
+    current: Any = model
+    node = document
+    for index, key in enumerate(path):
+        fields = getattr(current, "model_fields", {})
+        if key not in fields:
+            return None
+        if index == len(path) - 1:
+            return item_of(fields[key])
+        node = node.get(key) if isinstance(node, dict) else None
+        members = models_in(fields[key].annotation)
+        tag = node.get("type") if isinstance(node, dict) else None
+        tagged = [m for m in members if "type" in m.model_fields and _tag(m) == tag]
+        current = tagged[0] if tagged else members[0] if len(members) == 1 else None
+        if current is None:
+            return None
+    return None
+
+
+def _tag(model: type[BaseModel]) -> Any:
+    literal = model.model_fields["type"].annotation
+    return getattr(literal, "__args__", (None,))[0]
+
+
+def one_array(answer: Any, members: str) -> Any:
+    """The single array of an answer, or 406 naming what a .npy answer can hold."""
+    while isinstance(answer, dict) and len(answer) == 1:  # {"quaternion": {"wxyz": ...}}
+        answer = next(iter(answer.values()))
+    if hasattr(answer, "blocks"):  # computed a block at a time: all of it, for one file
+        blocks = list(answer.blocks())
+        answer = np.concatenate(blocks) if blocks else np.empty((0,))
+    if isinstance(answer, np.ndarray | tuple | list):
+        return answer
+    raise ProblemError(
+        406,
+        f"a .npy answer holds one array: ask for exactly one of {members}, "
+        "or accept application/json",
+    )
