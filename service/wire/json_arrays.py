@@ -55,7 +55,13 @@ PIECE_BYTES = 1 << 20
 #: Structural tokens walked outside the arrays before giving up.
 MAX_TOKENS = 10_000
 
-_TOKEN = re.compile(rb'[ \t\n\r]*(?:("(?:[^"\\]|\\.)*")|([\[\]{},:])|([^ \t\n\r\[\]{},:"]+))')
+# One token after blanks: a string, a punctuation mark, or a scalar. Possessive, and a
+# string's characters matched run by run (the "unrolled loop"), so that a 16 MB string
+# costs one linear scan and no memory, where (?:[^"\\]|\\.)* kept state per character
+# (seconds and gigabytes).
+_TOKEN = re.compile(
+    rb'[ \t\n\r]*+(?:("[^"\\]*+(?:\\.[^"\\]*+)*+")|([\[\]{},:])|([^ \t\n\r\[\]{},:"]++))'
+)
 _BLANKS = b" \t\n\r"
 _NUMPY = orjson.OPT_SERIALIZE_NUMPY
 
