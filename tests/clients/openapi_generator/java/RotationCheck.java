@@ -163,8 +163,9 @@ public final class RotationCheck {
         OutputSpec both = new OutputSpec().include(List.of(OutputKind.QUATERNION, OutputKind.MATRIX));
 
         // (1) A quarter turn about z, axis-angle in degrees, to a quaternion and a matrix.
+        // The two nulls: the Rotation-Request and Rotation-Body headers, for .npy bodies only.
         RotationResponse converted = rotations.rotationsConvert(
-                new ConvertRequest().rotation(quarterTurnZ()).output(both));
+                new ConvertRequest().rotation(quarterTurnZ()).output(both), null, null);
         List<Double> wxyz = converted.getRotation().getQuaternion().getWxyz().getListDouble();
         double w = wxyz.get(0); // does not compile where the generator made BigDecimal
         results.put("number_type", ((Object) wxyz.get(0)).getClass().getName());
@@ -172,11 +173,11 @@ public final class RotationCheck {
                 "wxyz", wxyz,
                 "matrix", converted.getRotation().getMatrix().getListListDouble()));
 
-        // (2) Rotate [1, 0, 0] and [0, 1, 0] (a batch of vectors); no Rotation-Request header.
+        // (2) Rotate [1, 0, 0] and [0, 1, 0] (a batch of vectors); no .npy headers.
         ApplyResponse applied = rotations.rotationsApply(
                 new ApplyRequest().rotation(quarterTurnZ())
                         .vectors(vectorBatch(List.of(List.of(1.0, 0.0, 0.0), List.of(0.0, 1.0, 0.0)))),
-                null);
+                null, null);
         results.put("apply", applied.getVectors().getListListDouble());
 
         // (3) The Hamilton product i j = k.
@@ -188,7 +189,8 @@ public final class RotationCheck {
         Rotation pair = new Rotation(new QuaternionRotation()
                 .type(QuaternionRotation.TypeEnum.QUATERNION)
                 .wxyz(quaternionBatch(List.of(List.of(1.0, 0.0, 0.0, 1.0), List.of(0.0, 1.0, 1.0, 0.0)))));
-        RotationResponse batch = rotations.rotationsConvert(new ConvertRequest().rotation(pair).output(both));
+        RotationResponse batch = rotations.rotationsConvert(
+                new ConvertRequest().rotation(pair).output(both), null, null);
         results.put("batch_convert", Map.of(
                 "wxyz", batch.getRotation().getQuaternion().getWxyz().getListListDouble(),
                 "matrix", batch.getRotation().getMatrix().getListListListDouble()));
@@ -229,7 +231,7 @@ public final class RotationCheck {
                 .axis(new Vector3OrBatch(List.of(0.0, 0.0, 0.0)))
                 .angle(new NumberOrBatch(1.0)));
         try {
-            rotations.rotationsConvert(new ConvertRequest().rotation(zeroAxis));
+            rotations.rotationsConvert(new ConvertRequest().rotation(zeroAxis), null, null);
             throw new AssertionError("a zero axis was accepted");
         } catch (ApiException error) {
             Problem problem = client.getObjectMapper().readValue(error.getResponseBody(), Problem.class);
@@ -250,7 +252,7 @@ public final class RotationCheck {
                 .wxyz(quaternionBatch(List.of())));
         OutputSpec every = new OutputSpec().include(List.of(OutputKind.values()));
         RotationResult empty = rotations.rotationsConvert(
-                new ConvertRequest().rotation(nothing).output(every)).getRotation();
+                new ConvertRequest().rotation(nothing).output(every), null, null).getRotation();
         AxisAngleOut emptyAxisAngle = empty.getAxisAngle();
         EulerOut emptyEuler = empty.getEuler();
         Map<String, Object> emptyBatch = new LinkedHashMap<>();
