@@ -527,6 +527,49 @@ def _rotation_matrix() -> np.ndarray:
     return np.asarray(core.matrix_from_quaternion(_rotation_quaternion()))
 
 
+def served_json(
+    path: str,
+    body: bytes,
+    repeats: int,
+    what: str,
+    after_each: Callable[[], None] | None = None,
+) -> tuple[list[float], list[int], str, bytes]:
+    """POST a JSON body `repeats` times to one worker: each end-to-end time and peak growth."""
+    headers = {"Content-Type": "application/json"}
+    took: list[float] = []
+    growths: list[int] = []
+    method = ""
+    answer = b""
+    with Server(workers=1) as server:
+        assert server.process is not None
+        for _ in range(repeats):
+            start = time.perf_counter()
+            (status, _, answer), growth, method = peak_growth(
+                server.process.pid, lambda: request(server.port, "POST", path, body, headers)
+            )
+            took.append(time.perf_counter() - start)
+            growths.append(growth)
+            if status != 200:
+                raise BenchmarkError(f"{what} answered {status}: {answer[:300]!r}")
+            if after_each is not None:
+                after_each()
+    return took, growths, method, answer
+
+
+def memory_row(run: Run, what: str, growths: list[int], body: bytes) -> None:
+    """The worst peak growth of the worker over the body's size: at most 4."""
+    worst = max(growths)
+    run.rows.append(
+        Row(
+            f"{what} peak memory / body",
+            f"{worst / 1e6:.0f} MB / {len(body) / 1e6:.1f} MB",
+            "<= 4.0",
+            worst / len(body),
+            worst / len(body) <= 4.0,
+        )
+    )
+
+
 def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
     n = len(vectors)
     body = orjson.dumps(
@@ -539,26 +582,17 @@ def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
         array = np.array(document["vectors"], dtype=np.float64)
         return orjson.dumps({"vectors": array @ matrix.T}, option=orjson.OPT_SERIALIZE_NUMPY)
 
-    headers = {"Content-Type": "application/json"}
-    served: list[float] = []
     baseline: list[float] = []
-    growths: list[int] = []
-    answer = b""
-    with Server(workers=1) as server:
-        assert server.process is not None
-        for _ in range(repeats):
-            start = time.perf_counter()
-            (status, _, answer), growth, method = peak_growth(
-                server.process.pid,
-                lambda: request(server.port, "POST", "/v1/rotations/apply", body, headers),
-            )
-            served.append(time.perf_counter() - start)
-            growths.append(growth)
-            if status != 200:
-                raise BenchmarkError(f"JSON apply of {n} answered {status}: {answer[:300]!r}")
-            start = time.perf_counter()
-            expected = plain()
-            baseline.append(time.perf_counter() - start)
+
+    def time_plain() -> None:
+        start = time.perf_counter()
+        plain()
+        baseline.append(time.perf_counter() - start)
+
+    served, growths, method, answer = served_json(
+        "/v1/rotations/apply", body, repeats, f"JSON apply of {n}", after_each=time_plain
+    )
+    expected = plain()
     rotated = np.array(orjson.loads(answer)["vectors"])
     reference = np.array(orjson.loads(expected)["vectors"])
     if rotated.shape != (n, 3) or not np.allclose(rotated, reference, rtol=1e-13, atol=1e-300):
@@ -576,16 +610,7 @@ def big_json(run: Run, vectors: np.ndarray, repeats: int) -> np.ndarray:
             ratio <= 1.00,
         )
     )
-    worst = max(growths)
-    run.rows.append(
-        Row(
-            f"apply {label} JSON peak memory / body",
-            f"{worst / 1e6:.0f} MB / {len(body) / 1e6:.1f} MB",
-            "<= 4.0",
-            worst / len(body),
-            worst / len(body) <= 4.0,
-        )
-    )
+    memory_row(run, f"apply {label} JSON", growths, body)
     run.notes.append(
         f"JSON apply: {len(body) / 1e6:.1f} MB body; end to end "
         + " ".join(f"{t:.3f}" for t in served)
@@ -605,21 +630,9 @@ def big_convert(run: Run, n: int, repeats: int) -> None:
     body = orjson.dumps(
         {"rotation": {"type": "quaternion", "wxyz": quaternions}}, option=orjson.OPT_SERIALIZE_NUMPY
     )
-    headers = {"Content-Type": "application/json"}
-    growths: list[int] = []
-    took: list[float] = []
-    with Server(workers=1) as server:
-        assert server.process is not None
-        for _ in range(repeats):
-            start = time.perf_counter()
-            (status, _, answer), growth, method = peak_growth(
-                server.process.pid,
-                lambda: request(server.port, "POST", "/v1/rotations/convert", body, headers),
-            )
-            took.append(time.perf_counter() - start)
-            growths.append(growth)
-            if status != 200:
-                raise BenchmarkError(f"JSON convert of {n} answered {status}: {answer[:300]!r}")
+    took, growths, method, answer = served_json(
+        "/v1/rotations/convert", body, repeats, f"JSON convert of {n}"
+    )
     document = orjson.loads(answer)["rotation"]
     wxyz = np.array(document["quaternion"]["wxyz"])
     expected = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
@@ -628,17 +641,8 @@ def big_convert(run: Run, n: int, repeats: int) -> None:
         raise BenchmarkError("the JSON convert answer's quaternions are not the inputs' own")
     if np.array(document["matrix"]).shape != (n, 3, 3):
         raise BenchmarkError("the JSON convert answer has no matrix per quaternion")
-    worst = max(growths)
     label = f"{n:.0e}".replace("e+0", "e")
-    run.rows.append(
-        Row(
-            f"convert {label} JSON peak memory / body",
-            f"{worst / 1e6:.0f} MB / {len(body) / 1e6:.1f} MB",
-            "<= 4.0",
-            worst / len(body),
-            worst / len(body) <= 4.0,
-        )
-    )
+    memory_row(run, f"convert {label} JSON", growths, body)
     run.notes.append(
         f"JSON convert: {len(body) / 1e6:.1f} MB body, {len(answer) / 1e6:.0f} MB answer; "
         "end to end "
@@ -835,8 +839,8 @@ def main() -> int:
         )
     if run.errors:
         print("\nERRORS:")
-        for error in run.errors:
-            print(f"- {error}")
+        for message in run.errors:
+            print(f"- {message}")
         return 1
     return 0
 
