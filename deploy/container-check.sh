@@ -13,8 +13,9 @@
 #    once more after a code change, to show the dependency layer is reused;
 # 4. runs the image with podman (read-only root, two workers, host network on
 #    127.0.0.1 only: no network rules made) and checks with curl: /health,
-#    /ready, a rotation conversion, the uid of every process (not root), the
-#    image's HEALTHCHECK, the JSON access log;
+#    /ready, a rotation conversion, /metrics summed over both workers, the
+#    uid of every process (not root), the image's HEALTHCHECK, the JSON
+#    access log;
 # 5. stops it (podman stop = SIGTERM) while a large request is in flight, and
 #    checks that the request still gets its full answer and the exit is clean.
 #
@@ -205,11 +206,28 @@ check_json "POST /v1/rotations/convert (90 deg about z)" "$(curl -fsS "$URL/v1/r
     -d '{"rotation": {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90, "degrees": true}, "output": {"include": ["quaternion", "euler"], "degrees": true}}')" \
     'b["rotation"]["quaternion"]["wxyz"] == [0.5 ** 0.5, 0.0, 0.0, 0.5 ** 0.5] and b["rotation"]["euler"]["angles"] == [90.0, 0.0, 0.0]'
 check_json "GET /openapi.json: the conventions page is its description" \
-    "$(curl -fsS "$URL/openapi.json" | python3 -c 'import json, sys; print(json.dumps(json.load(sys.stdin)["info"]["description"]))')" \
-    "b == open('$REPO/docs/conventions.md', encoding='utf-8').read()"
+    "$(curl -fsS "$URL/openapi.json" | python3 -c 'import json, sys
+described = json.load(sys.stdin)["info"]["description"]
+page = open(sys.argv[1], encoding="utf-8").read()
+print(json.dumps({"characters": len(described), "is docs/conventions.md": described == page}))' \
+    "$REPO/docs/conventions.md")" \
+    'b["is docs/conventions.md"]'
 check_json "POST with a zero quaternion (problem+json)" "$(curl -sS "$URL/v1/rotations/convert" \
     -H 'Content-Type: application/json' -d '{"rotation": {"type": "quaternion", "wxyz": [0, 0, 0, 0]}}')" \
     'b["status"] == 422 and b["errors"][0]["pointer"] == "/rotation/wxyz"'
+# Four more conversions, spread over both workers by the kernel; /metrics (answered by either)
+# sums every worker's counts from the multiprocess files in the tmpfs /tmp of the read-only root.
+for _ in 1 2 3 4; do
+    curl -fsS -o /dev/null "$URL/v1/rotations/convert" -H 'Content-Type: application/json' \
+        -d '{"rotation": {"type": "quaternion", "wxyz": [1, 0, 0, 0]}}'
+done
+sleep 0.5  # each worker flushes its tally of answered requests within 0.2 s
+METRICS=$(curl -fsS "$URL/metrics")
+CONVERTED=$(echo "$METRICS" | awk '/^rotation_requests_total\{route="\/v1\/rotations\/convert",status="200"\}/ {print $2}')
+INVALID=$(echo "$METRICS" | awk '/^rotation_rejections_total\{reason="invalid"\}/ {print $2}')
+[[ $CONVERTED == 5.0 && $INVALID == 1.0 ]] \
+    || fail "/metrics: convert 200 = '$CONVERTED' (expected 5.0), invalid = '$INVALID' (expected 1.0)"
+ok "GET /metrics: rotation_requests_total{convert, 200} = $CONVERTED, rotation_rejections_total{invalid} = $INVALID"
 
 UIDS=$("${PODMAN[@]}" top "$NAME" huser pid args | tail -n +2)
 printf '   %s\n' "${UIDS//$'\n'/$'\n'   }"

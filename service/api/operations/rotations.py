@@ -11,7 +11,7 @@ from ...core import InvalidValueError
 from ...wire.problems import Path, ProblemError, invalid, problem_from_core
 from ..binary import BODY_HEADER, FIELDS_HEADER, Binary, one_array
 from ..endpoint import Operation
-from ..representations import BY_TAG, run_for
+from ..representations import BY_TAG, REGISTRY, run_for
 from ..rotations import (
     Batches,
     array_fields,
@@ -91,7 +91,8 @@ def _rotation_array(header: Any) -> Path:
     return ("rotation", array_fields(model)[0][0])
 
 
-ONE_ARRAY = "quaternion, matrix, rotation_vector in output.include"
+#: The representations a .npy answer can hold (their answer is one array).
+ONE_ARRAY = ", ".join(rep.tag for rep in REGISTRY if rep.answers_one_array) + " in output.include"
 
 
 def _rotation_answer(content: dict[str, Any]) -> Any:

@@ -71,6 +71,14 @@ class Representation:
     output_example: Any
     default_output: bool = True
 
+    @property
+    def answers_one_array(self) -> bool:
+        """Whether its answer is one array (``{"wxyz": [...]}`` counts): a .npy file holds it."""
+        example = self.output_example
+        while isinstance(example, dict) and len(example) == 1:
+            example = next(iter(example.values()))
+        return isinstance(example, list)
+
     def __post_init__(self) -> None:
         tag_field = self.model.model_fields["type"]
         if tag_field.annotation.__args__ != (self.tag,):  # type: ignore[union-attr]
