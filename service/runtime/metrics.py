@@ -59,6 +59,9 @@ MULTIPROCESS_DIRECTORY = "PROMETHEUS_MULTIPROC_DIR"
 CLIENT_CLOSED = 499
 #: Where an endpoint leaves the batch size of its request, in the ASGI scope's state.
 BATCH_SIZE_KEY = "batch_size"
+#: Set in the state of a request the service sends itself (the startup self-test):
+#: not a client's, so not counted.
+UNCOUNTED_KEY = "uncounted"
 
 REASONS = {
     408: "body_timeout",
@@ -186,8 +189,10 @@ TALLY = _Tally()
 
 def record(scope: Scope, status: int, seconds: float) -> None:
     """Count one answered request (see the module docstring): tallied, written soon."""
-    size = scope.get("state", {}).get(BATCH_SIZE_KEY)
-    TALLY.add(route_of(scope), status, seconds, size)
+    state = scope.get("state", {})
+    if state.get(UNCOUNTED_KEY):
+        return
+    TALLY.add(route_of(scope), status, seconds, state.get(BATCH_SIZE_KEY))
 
 
 def prepare_directory(directory: Path) -> None:

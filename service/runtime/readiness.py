@@ -3,7 +3,8 @@
 At startup (the ASGI lifespan) the app sends itself a conversion of a quarter
 turn about z, in process, through its whole middleware stack: request
 validation, the numpy core and the JSON writer all run once, and the answer
-is checked (the access log shows it, with user agent ``rotation-service-self-test``). Only then
+is checked (the access log shows it, with user agent
+``rotation-service-self-test``; the metrics do not count it). Only then
 does ``/ready`` answer 200, so a load balancer or a readiness probe sends no
 traffic to a process whose math does not work (a broken numpy build, say); a
 failed self-test fails startup, and uvicorn exits with an error.
@@ -18,6 +19,8 @@ from contextlib import asynccontextmanager
 import orjson
 from fastapi import FastAPI
 from starlette.types import Message
+
+from .metrics import UNCOUNTED_KEY
 
 _SELF_TEST_PATH = "/v1/rotations/convert"
 _SELF_TEST_BODY = (
@@ -51,7 +54,7 @@ async def self_test(application: FastAPI) -> None:
         ],
         "client": None,
         "server": None,
-        "state": {},
+        "state": {UNCOUNTED_KEY: True},  # in the access log, not in the metrics
     }
     sent: list[Message] = []
 

@@ -91,8 +91,10 @@ def test_two_workers_sum_their_counts_whichever_answers_the_scrape() -> None:
     base = f"http://127.0.0.1:{port}"
     try:
         wait_ready(base, process)
-        time.sleep(1.0)  # both workers up (their self-tests are counted too)
+        time.sleep(1.0)  # both workers up, each past its startup self-test
         start = _scrape(base)
+        # The self-tests (one per worker, in process) are not client requests: not counted.
+        assert value(start, "rotation_requests_total", route=CONVERT, status="200") == 0
         sent = 40
         for _ in range(sent):  # a new connection each: both workers serve some
             with httpx.Client(base_url=base, timeout=10) as client:
