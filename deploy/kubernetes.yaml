@@ -30,6 +30,12 @@ spec:
     metadata:
       labels:
         app.kubernetes.io/name: rotation-service
+      # For a Prometheus whose pod discovery honours these (GET /metrics, on the
+      # container's port; see docs/deployment.md#metrics).
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "8000"
+        prometheus.io/path: /metrics
     spec:
       # preStop (5 s) + ROTATION_GRACEFUL_TIMEOUT (20 s) fit inside this.
       terminationGracePeriodSeconds: 30
@@ -60,7 +66,8 @@ spec:
             - name: ROTATION_LOG_LEVEL
               value: info
           # One worker is one core at most (the GIL). The largest requests (a
-          # batch of 1,000,000 converted to every representation) peak near 650 MB.
+          # batch of 1,000,000 converted to every representation) grew a worker
+          # by about 150 MB in an example run of benchmarks/run.py --only json.
           resources:
             requests:
               cpu: 500m
@@ -100,6 +107,8 @@ spec:
             readOnlyRootFilesystem: true
             capabilities:
               drop: ["ALL"]
+          # /tmp writable under the read-only root (with ROTATION_WORKERS above 1,
+          # the workers' metrics folder is made there).
           volumeMounts:
             - name: tmp
               mountPath: /tmp

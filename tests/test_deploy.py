@@ -133,6 +133,20 @@ def test_ports_match_the_image_and_the_service() -> None:
     assert [p["targetPort"] for p in service["spec"]["ports"]] == [port["name"]]
 
 
+def test_pods_are_annotated_for_prometheus_on_the_container_port() -> None:
+    annotations = _one("Deployment")["spec"]["template"]["metadata"]["annotations"]
+    (port,) = _container()["ports"]
+    assert annotations["prometheus.io/scrape"] == "true"
+    assert annotations["prometheus.io/port"] == str(port["containerPort"])
+    env = {item["name"]: item["value"] for item in _container()["env"]}
+    settings = Settings.model_validate({"metrics": env.get("ROTATION_METRICS", "true")})
+    assert settings.metrics, "the pods are scraped, but the manifest switches /metrics off"
+    with TestClient(create_app(settings)) as client:
+        response = client.get(annotations["prometheus.io/path"])
+    assert response.status_code == 200, response.text
+    assert "# TYPE rotation_requests_total counter" in response.text
+
+
 def test_selectors_and_targets_agree() -> None:
     deployment = _one("Deployment")
     labels = deployment["spec"]["template"]["metadata"]["labels"]
