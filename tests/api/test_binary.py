@@ -406,33 +406,39 @@ def test_large_bodies_through_a_live_server() -> None:
 
 
 def test_the_docs_examples_run_as_written(tmp_path: Path) -> None:
-    """docs/binary.md: its shell example and its Python one, against a live server."""
+    """docs/binary.md: its shell examples and its Python ones, against a live server."""
     import re
     import subprocess
     import sys
 
+    from service import core
     from tests.live_server import running_server
 
     page = (Path(__file__).resolve().parents[2] / "docs" / "binary.md").read_text(encoding="utf-8")
-    shell = re.search(r"```sh\n(.*?)```", page, re.DOTALL)
-    python = re.search(r"```python\n(.*?)```", page, re.DOTALL)
-    assert shell is not None and python is not None
+    shells = re.findall(r"```sh\n(.*?)```", page, re.DOTALL)
+    pythons = re.findall(r"```python\n(.*?)```", page, re.DOTALL)
+    assert len(shells) == 2 and len(pythons) == 2
     with running_server() as base:
-        script = shell.group(1).replace("http://127.0.0.1:8000", base)
-        script = script.replace(".venv/bin/python", sys.executable)
-        done = subprocess.run(
-            ["bash", "-euo", "pipefail", "-c", script],
-            cwd=tmp_path,
-            capture_output=True,
-            text=True,
-            timeout=120,
-        )
-        assert done.returncode == 0, done.stderr
-        assert done.stdout.strip() == "(1000000, 3)"
-        code = python.group(1).replace("http://127.0.0.1:8000", base)
-        namespace: dict[str, Any] = {}
-        exec(compile(code, "docs/binary.md", "exec"), namespace)
-        rotated, vectors = namespace["rotated"], namespace["vectors"]
-        assert rotated.shape == vectors.shape
-        # wxyz (0.5, 0.5, 0.5, 0.5): a third of a turn about (1, 1, 1), x -> y -> z -> x.
-        assert np.allclose(rotated, vectors[:, [2, 0, 1]], atol=1e-12)
+        for shell, printed in zip(shells, ["(1000000, 3)", "(100000, 4)"], strict=True):
+            script = shell.replace("http://127.0.0.1:8000", base)
+            script = script.replace(".venv/bin/python", sys.executable)
+            done = subprocess.run(
+                ["bash", "-euo", "pipefail", "-c", script],
+                cwd=tmp_path,
+                capture_output=True,
+                text=True,
+                timeout=120,
+            )
+            assert done.returncode == 0, done.stderr
+            assert done.stdout.strip() == printed
+        namespaces: list[dict[str, Any]] = [{}, {}]
+        for python, namespace in zip(pythons, namespaces, strict=True):
+            code = python.replace("http://127.0.0.1:8000", base)
+            exec(compile(code, "docs/binary.md", "exec"), namespace)
+    rotated, vectors = namespaces[0]["rotated"], namespaces[0]["vectors"]
+    assert rotated.shape == vectors.shape
+    # wxyz (0.5, 0.5, 0.5, 0.5): a third of a turn about (1, 1, 1), x -> y -> z -> x.
+    assert np.allclose(rotated, vectors[:, [2, 0, 1]], atol=1e-12)
+    matrices, xyzw = namespaces[1]["matrices"], namespaces[1]["xyzw"]
+    wxyz = xyzw[:, [3, 0, 1, 2]] / np.linalg.norm(xyzw, axis=1, keepdims=True)
+    assert np.allclose(matrices, core.matrix_from_quaternion(wxyz), rtol=0, atol=1e-14)
