@@ -81,7 +81,12 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     front = []
     if settings.access_log or settings.metrics:
         front.append(
-            Middleware(ObservingMiddleware, access_log=settings.access_log, count=settings.metrics)
+            Middleware(
+                ObservingMiddleware,
+                access_log=settings.access_log,
+                count=settings.metrics,
+                routes=application.router.routes,
+            )
         )
     if settings.cors_origins:
         front.append(

@@ -24,9 +24,9 @@ second and before each scrape (:class:`_Tally`), off the request's path.
   ``too_large``, 415 ``media_type``, 422 ``invalid``, 503 ``unavailable``,
   and ``client_closed`` for a client that hung up.
 
-``route`` is the matched route's path (``/v1/rotations/convert``), never the
-raw request path, so unknown paths cannot grow the label set; they count as
-``unmatched``.
+``route`` is the matched route's path template (``/v1/rotations/convert``,
+``/docs-assets/{path}``), never the raw request path, so unknown paths cannot
+grow the label set; they count as ``unmatched``.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ import math
 import os
 import threading
 import time
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,7 @@ from prometheus_client import (
 )
 from starlette.requests import Request
 from starlette.responses import Response
+from starlette.routing import BaseRoute, Mount, Route
 from starlette.types import Scope
 
 MULTIPROCESS_DIRECTORY = "PROMETHEUS_MULTIPROC_DIR"
@@ -95,11 +97,31 @@ BODIES_IN_FLIGHT = Gauge(
 REJECTIONS = Counter("rotation_rejections", "Requests refused, by reason.", ["reason"])
 
 
-def route_of(scope: Scope) -> str:
+def endpoint_paths(routes: Iterable[BaseRoute]) -> dict[Any, str]:
+    """The path template of each plain Starlette route and mount, by its endpoint.
+
+    FastAPI's routes (and the operations) leave themselves in the scope as
+    ``route``; a plain ``Route`` (``/metrics``, ``/openapi.json``) or ``Mount``
+    (the docs assets) leaves only its ``endpoint``.
+    """
+    paths: dict[Any, str] = {}
+    for route in routes:
+        if isinstance(route, Route):
+            paths[route.endpoint] = route.path
+        elif isinstance(route, Mount):
+            paths[route.app] = route.path_format
+    return paths
+
+
+def route_of(scope: Scope, endpoints: Mapping[Any, str]) -> str:
     """The matched route's path template, or ``unmatched``."""
-    route = scope.get("route")
-    path = getattr(route, "path", None)
-    return path if isinstance(path, str) else "unmatched"
+    path = getattr(scope.get("route"), "path", None)
+    if isinstance(path, str):
+        return path
+    try:
+        return endpoints.get(scope.get("endpoint"), "unmatched")
+    except TypeError:  # an endpoint that cannot be hashed is none of ours
+        return "unmatched"
 
 
 @functools.cache
@@ -187,12 +209,14 @@ def observe_all(histogram: Any, amounts: list[float]) -> None:
 TALLY = _Tally()
 
 
-def record(scope: Scope, status: int, seconds: float) -> None:
-    """Count one answered request (see the module docstring): tallied, written soon."""
+def record(scope: Scope, status: int, seconds: float, endpoints: Mapping[Any, str]) -> None:
+    """Count one answered request (see the module docstring): tallied, written soon.
+
+    ``endpoints`` is :func:`endpoint_paths` of the app's routes."""
     state = scope.get("state", {})
     if state.get(UNCOUNTED_KEY):
         return
-    TALLY.add(route_of(scope), status, seconds, state.get(BATCH_SIZE_KEY))
+    TALLY.add(route_of(scope, endpoints), status, seconds, state.get(BATCH_SIZE_KEY))
 
 
 def prepare_directory(directory: Path) -> None:

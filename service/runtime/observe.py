@@ -11,7 +11,10 @@ any answer is recorded with status 500.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
+from typing import Any
 
+from starlette.routing import BaseRoute
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from . import metrics
@@ -19,10 +22,17 @@ from .logging_json import AccessLog
 
 
 class ObservingMiddleware:
-    def __init__(self, app: ASGIApp, *, access_log: bool, count: bool) -> None:
+    """``routes``: the app's routes (the list itself, read when the first request is
+    recorded: routes added after this middleware is made are included)."""
+
+    def __init__(
+        self, app: ASGIApp, *, access_log: bool, count: bool, routes: Sequence[BaseRoute] = ()
+    ) -> None:
         self.app = app
         self.access_log = AccessLog() if access_log else None
         self.count = count
+        self.routes = routes
+        self.endpoints: dict[Any, str] | None = None
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         writing = self.access_log is not None and self.access_log.enabled()
@@ -67,7 +77,9 @@ class ObservingMiddleware:
             seconds = time.perf_counter() - start
             status = status or 500
             if self.count:
-                metrics.record(scope, status, seconds)
+                if self.endpoints is None:
+                    self.endpoints = metrics.endpoint_paths(self.routes)
+                metrics.record(scope, status, seconds, self.endpoints)
             if writing:
                 assert self.access_log is not None
                 self.access_log.log(scope, status, seconds, request_bytes, response_bytes)

@@ -85,6 +85,35 @@ def _scrape(base: str) -> dict[Any, float]:
         return samples(client.get("/metrics").text)
 
 
+def test_every_route_is_labelled_by_its_template_and_unknown_paths_by_one_label() -> None:
+    client = TestClient(create_app(Settings()))
+    with client:  # the lifespan's self-test runs, and is not counted
+        page = client.get("/docs").text
+        asset = next(link for link in page.split('"') if link.startswith("/docs-assets/"))
+        before = samples(client.get("/metrics").text)  # counted once it is answered
+        for path in ("/health", "/openapi.json", asset, "/no/such/path", "/docs"):
+            client.get(path)
+        after = samples(client.get("/metrics").text)
+
+    def requests(found: dict[Any, float]) -> dict[tuple[str, str], float]:
+        return {
+            (dict(labels)["route"], dict(labels)["status"]): count
+            for (name, labels), count in found.items()
+            if name == "rotation_requests_total"
+        }
+
+    counted, earlier = requests(after), requests(before)
+    grown = {key: count - earlier.get(key, 0) for key, count in counted.items()}
+    assert {key: count for key, count in grown.items() if count} == {
+        ("/docs", "200"): 1,
+        ("/health", "200"): 1,
+        ("/openapi.json", "200"): 1,
+        ("/docs-assets/{path}", "200"): 1,
+        ("unmatched", "404"): 1,
+        ("/metrics", "200"): 1,
+    }
+
+
 def test_two_workers_sum_their_counts_whichever_answers_the_scrape() -> None:
     port = free_port()
     process = start_service(port, workers=2)
