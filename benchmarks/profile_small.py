@@ -42,8 +42,11 @@ LAYERS = [
     ("JSON answer (orjson) and response object", ("orjson", "starlette/responses.py")),
     ("service HTTP layer (endpoint, validation, wire)", ("service/",)),
     ("FastAPI and Starlette: routing, middleware", ("fastapi/", "starlette/", "anyio/")),
-    ("uvicorn and h11: HTTP/1.1 parsing and writing", ("uvicorn/", "h11/")),
-    ("asyncio: event loop and socket I/O", ("asyncio/", "selectors.py", "socket.py")),
+    ("uvicorn: HTTP/1.1 (httptools, or h11)", ("uvicorn/", "httptools/", "h11/")),
+    (
+        "event loop, socket I/O (uvloop, or asyncio)",
+        ("uvloop/", "asyncio/", "selectors.py", "socket.py"),
+    ),
 ]
 FRAME = re.compile(r"^(?P<function>.*) \((?P<file>[^:()]*):\d+\)$")
 

@@ -1,7 +1,7 @@
 """Every performance target of the service, measured in one run against live servers.
 
-    .venv/bin/python benchmarks/run.py            # about 2.5 minutes
-    .venv/bin/python benchmarks/run.py --quick    # about 1.5 minutes, noisier
+    .venv/bin/python benchmarks/run.py            # about 4 minutes on 2 CPUs
+    .venv/bin/python benchmarks/run.py --quick    # shorter rounds, noisier
 
 It starts ``python -m service`` itself (free loopback ports, logs in a
 temporary file), drives the small calls with wrk (installed with apt-get when
