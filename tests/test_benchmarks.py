@@ -73,7 +73,7 @@ def test_a_sample_counts_for_its_innermost_layer() -> None:
     assert layers == {
         "service core: the math (service/core)": 6,
         "request validation (pydantic)": 3,
-        "asyncio: event loop and socket I/O": 1,
+        "event loop, socket I/O (uvloop, or asyncio)": 1,
     }
     assert functions["apply (service/core/operations.py)"] == 6
 
@@ -84,7 +84,8 @@ def test_a_sample_counts_for_its_innermost_layer() -> None:
         ("service/api/rotations.py", "service API: representations, operations (service/api)"),
         ("service/api/endpoint.py", "service HTTP layer (endpoint, validation, wire)"),
         ("service/wire/body.py", "service HTTP layer (endpoint, validation, wire)"),
-        ("h11/_connection.py", "uvicorn and h11: HTTP/1.1 parsing and writing"),
+        ("h11/_connection.py", "uvicorn: HTTP/1.1 (httptools, or h11)"),
+        ("uvloop/__init__.py", "event loop, socket I/O (uvloop, or asyncio)"),
         ("starlette/routing.py", "FastAPI and Starlette: routing, middleware"),
         ("starlette/responses.py", "JSON answer (orjson) and response object"),
         ("threading.py", None),
