@@ -36,10 +36,13 @@ def kill_process_group(process: subprocess.Popen[Any]) -> None:
     process.communicate(timeout=30)
 
 
-def start_service(port: int, workers: int, stack: str = "httptools") -> subprocess.Popen[str]:
+def start_service(
+    port: int, workers: int, stack: str = "httptools", env: dict[str, str] | None = None
+) -> subprocess.Popen[str]:
     """``python -m service`` on 127.0.0.1:port, its JSON log lines on its stdout pipe.
 
-    No ROTATION_* variable of the caller's environment leaks in. It runs in a
+    No ROTATION_* variable of the caller's environment leaks in (``env`` adds
+    settings of the test's own). It runs in a
     session of its own, so that :func:`kill_process_group` can stop it and
     its workers."""
     env = {
@@ -47,6 +50,7 @@ def start_service(port: int, workers: int, stack: str = "httptools") -> subproce
         "ROTATION_PORT": str(port),
         "ROTATION_WORKERS": str(workers),
         **STACKS[stack],
+        **(env or {}),
     }
     return subprocess.Popen(
         [sys.executable, "-m", "service"],
