@@ -128,7 +128,7 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
                 assert binary is not None
                 parsed = parse_binary(operation.request, binary, data, fields, body_pointer)
             else:
-                parsed = parse(operation.request, data)
+                parsed = parse(operation.request, data, limits.max_batch)
             del data
             batches = Batches(limits.max_batch)
             content = operation.run(parsed, batches)

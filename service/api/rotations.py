@@ -24,7 +24,7 @@ from pydantic import BaseModel
 
 from .. import core
 from ..core import InvalidValueError
-from ..wire.problems import Path, ProblemError, pointer, problem_from_core
+from ..wire.problems import Path, ProblemError, problem_from_core, too_many_items
 from .representations import (
     BY_MODEL,
     MANY,
@@ -57,10 +57,7 @@ class Batches:
 
     def check_length(self, path: Path, length: int) -> None:
         if length > self.max_batch:
-            raise ProblemError(
-                413,
-                f"{pointer(path)} has {length} items, more than the limit of {self.max_batch}",
-            )
+            raise too_many_items(path, length, self.max_batch)
 
     def record(self, path: Path, value: Any) -> None:
         """Note the batch size of ``value`` (an array field's value) found at ``path``."""

@@ -1,10 +1,14 @@
 """Validating a request body against its model, and pydantic's errors as problems.
 
-A JSON body is validated by pydantic from the raw bytes in one pass
+A small JSON body is validated by pydantic from the raw bytes in one pass
 (``model_validate_json``, its Rust parser), with the contract's extra JSON
-rules screened by :mod:`service.wire.json_rules`; large numeric batches are
-parsed apart by :mod:`service.wire.json_arrays`, the model validating the
-rest. (A ``.npy`` body is :mod:`.binary`'s.)
+rules screened by :mod:`service.wire.json_rules`. A large one is first
+reduced to its outline (:mod:`service.wire.json_outline`: its batches and
+lists cut out, parsed or kept for reading a group at a time); the model
+validates the outline, the lists' items are validated a group at a time,
+and the batches by their fields' validator, so that no request costs more
+than a few times its size or holds the interpreter for long. (A ``.npy``
+body is :mod:`.binary`'s.)
 
 Errors: 400 when the body breaks a JSON rule; 422 listing each invalid value
 with an RFC 6901 pointer into the request (at most ``MAX_LISTED_ERRORS``).
@@ -13,11 +17,12 @@ with an RFC 6901 pointer into the request (at most ``MAX_LISTED_ERRORS``).
 from __future__ import annotations
 
 from functools import cache
-from typing import Any
+from typing import Any, get_args, get_origin
 
-from pydantic import BaseModel, ValidationError
+from pydantic import BaseModel, ConfigDict, TypeAdapter, ValidationError
 
-from ..wire.json_arrays import ArrayField, validate_with_arrays
+from ..wire.json_arrays import ArrayField
+from ..wire.json_outline import CONTEXT_KEY, ListField, RawItems, load_group, outline
 from ..wire.json_rules import MalformedJSONError, may_break_rules, strict_load
 from ..wire.problems import ProblemError, cut, pointer
 from .schemas.arrays import item_of
@@ -36,8 +41,8 @@ def batch_fields(model: type[BaseModel]) -> tuple[ArrayField, ...]:
     (none today) is left to the model."""
     found: dict[tuple[str, ...], ArrayField | None] = {}
 
-    def add(path: tuple[str, ...], depth: int) -> None:
-        field = ArrayField(path, depth)
+    def add(path: tuple[str, ...], shape: tuple[int | None, ...]) -> None:
+        field = ArrayField(path, shape)
         if path in found and found[path] != field:
             found[path] = None
         else:
@@ -46,21 +51,46 @@ def batch_fields(model: type[BaseModel]) -> tuple[ArrayField, ...]:
     for name, info in model.model_fields.items():
         item = item_of(info)
         if item is not None:
-            add((name,), item.depth)
+            add((name,), item.shape)
             continue
         for nested in models_in(info.annotation):
             for inner, inner_info in nested.model_fields.items():
                 inner_item = item_of(inner_info)
                 if inner_item is not None:
-                    add((name, inner), inner_item.depth)
+                    add((name, inner), inner_item.shape)
     return tuple(field for field in found.values() if field is not None)
+
+
+@cache
+def list_fields(model: type[BaseModel]) -> dict[tuple[str, ...], TypeAdapter[Any]]:
+    """The list members of ``model``'s JSON (``rotations``, ``output.include``), its own and
+    those of the objects it holds, each with what validates a group of its items."""
+    found: dict[tuple[str, ...], TypeAdapter[Any]] = {}
+    for name, info in model.model_fields.items():
+        if _is_list(info.annotation):
+            found[(name,)] = _adapter(info.annotation)
+        for nested in models_in(info.annotation):
+            for inner, inner_info in nested.model_fields.items():
+                if _is_list(inner_info.annotation):
+                    found[(name, inner)] = _adapter(inner_info.annotation)
+    return found
+
+
+def _is_list(annotation: Any) -> bool:
+    annotation = getattr(annotation, "__value__", annotation)
+    if get_origin(annotation) is list:
+        return True
+    return any(get_origin(argument) is list for argument in get_args(annotation)[:1])
+
+
+def _adapter(annotation: Any) -> TypeAdapter[Any]:
+    # As the request models validate: strict, no NaN (service.api.schemas.base.StrictModel).
+    return TypeAdapter(annotation, config=ConfigDict(strict=True, allow_inf_nan=False))
 
 
 def models_in(annotation: Any) -> list[type[BaseModel]]:
     """The models an annotation holds directly (through unions, aliases and Annotated,
     not lists: the items of a list are not members of the request object)."""
-    from typing import get_args, get_origin
-
     annotation = getattr(annotation, "__value__", annotation)  # a named type alias
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [annotation]
@@ -69,14 +99,11 @@ def models_in(annotation: Any) -> list[type[BaseModel]]:
     return [model for argument in get_args(annotation) for model in models_in(argument)]
 
 
-def parse(model: type[BaseModel], body: bytes | bytearray) -> Any:
-    """Validate ``body`` against ``model``; 400 or 422 as a ProblemError."""
-    fields = batch_fields(model)
-    if fields and len(body) > LARGE_BODY_BYTES:
-        # Checks the JSON rules itself, on what it parses; declines whatever is unusual.
-        parsed = validate_with_arrays(model, body, fields)
-        if parsed is not None:
-            return parsed
+def parse(model: type[BaseModel], body: bytes | bytearray, max_items: int) -> Any:
+    """Validate ``body`` against ``model``; 400, 413 or 422 as a ProblemError. A list longer
+    than ``max_items`` is 413 when a large body is read; the operations check the rest."""
+    if len(body) > LARGE_BODY_BYTES:
+        return _parse_large(model, body, max_items)
     if may_break_rules(body):
         try:
             strict_load(body)
@@ -86,6 +113,54 @@ def parse(model: type[BaseModel], body: bytes | bytearray) -> Any:
         return model.model_validate_json(body)
     except ValidationError as error:
         raise problem_from_validation(error, bytes(body)) from None
+
+
+def _parse_large(model: type[BaseModel], body: bytes | bytearray, max_items: int) -> Any:
+    lists = list_fields(model)
+    found = outline(body, batch_fields(model), [ListField(path) for path in lists], max_items)
+    if may_break_rules(found.text):
+        try:
+            strict_load(found.text)
+        except MalformedJSONError as malformed:
+            raise ProblemError(400, str(malformed)) from None
+    stands_for: dict[str, Any] = dict(found.batches)
+    list_errors: list[dict[str, str]] = []
+    for name, raw in found.lists.items():
+        adapter = lists[tuple(part for part in raw.path if isinstance(part, str))]
+        stands_for[name], errors = _validated_list(adapter, raw)
+        list_errors += errors
+    context = {CONTEXT_KEY: stands_for}
+    try:
+        parsed = model.model_validate_json(found.text, context=context)
+    except ValidationError as error:
+        raise problem_from_validation(error, found.text, list_errors, model) from None
+    if list_errors:
+        raise _problem(list_errors, len(list_errors))
+    return parsed
+
+
+def _validated_list(adapter: TypeAdapter[Any], raw: RawItems) -> tuple[list[Any], list[Any]]:
+    """The items of a large body's list, validated a group at a time, and the problems
+    of those that are invalid (their pointers counted from the list's first item)."""
+    values: list[Any] = []
+    problems: list[dict[str, str]] = []
+    body = memoryview(raw.body)
+    offset = 0  # the index of the group's first item in the whole list
+    for start, stop in raw.groups():
+        try:
+            document = load_group(raw.body, start, stop)
+        except MalformedJSONError as malformed:
+            raise ProblemError(400, str(malformed)) from None
+        try:
+            values += adapter.validate_json(b"".join((b"[", body[start:stop], b"]")))
+        except ValidationError as error:
+            for item in _problem_items(error.errors(include_url=False), document):
+                index, _, rest = item["pointer"][1:].partition("/")
+                place = pointer((*raw.path, int(index) + offset))
+                problems.append({**item, "pointer": place + (f"/{rest}" if rest else "")})
+            break  # the first group with a fault ends the reading
+        offset += len(document)
+    return values, problems
 
 
 # --- pydantic's errors as problems ------------------------------------------------------
@@ -163,8 +238,14 @@ def _describe(error: Any) -> str:
     return message.removeprefix("Value error, ")
 
 
-def problem_from_validation(error: ValidationError, body: bytes) -> ProblemError:
-    """400 if the body breaks a JSON rule, else 422 listing the invalid values."""
+def problem_from_validation(
+    error: ValidationError,
+    body: bytes,
+    more: list[dict[str, str]] | None = None,
+    model: type[BaseModel] | None = None,
+) -> ProblemError:
+    """400 if the body breaks a JSON rule, else 422 listing the invalid values (and the
+    ``more`` problems found apart from the model)."""
     errors = error.errors(include_url=False)
     syntax = next((e for e in errors if e["type"] == "json_invalid"), None)
     if syntax is not None:
@@ -173,6 +254,20 @@ def problem_from_validation(error: ValidationError, body: bytes) -> ProblemError
         document = strict_load(body)
     except MalformedJSONError as malformed:
         return ProblemError(400, str(malformed))
+    items = _problem_items(errors, document)
+    if more:
+        # In the order the model would list them: by the field they are in.
+        fields = list(model.model_fields) if model else []
+        items = sorted(items + more, key=lambda item: _rank(fields, item["pointer"]))
+    return _problem(items, len(errors) + len(more or []))
+
+
+def _rank(fields: list[str], place: str) -> int:
+    member = place.split("/")[1] if place.count("/") else ""
+    return fields.index(member) if member in fields else len(fields)
+
+
+def _problem_items(errors: list[Any], document: Any) -> list[dict[str, str]]:
     items = []
     for item in errors[:MAX_LISTED_ERRORS]:
         path = _located(item["loc"], document)
@@ -181,7 +276,12 @@ def problem_from_validation(error: ValidationError, body: bytes) -> ProblemError
         # Errors of a value inside an array field say where in it (service.api.schemas.arrays).
         path.extend((item.get("ctx") or {}).get("where", ()))
         items.append({"pointer": pointer(path), "detail": cut(_describe(item))})
+    return items
+
+
+def _problem(items: list[dict[str, str]], count: int) -> ProblemError:
+    items = items[:MAX_LISTED_ERRORS]
     first = items[0]
-    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    more = f" (and {count - 1} more)" if count > 1 else ""
     where = first["pointer"] or "the body"
     return ProblemError(422, f"{where}: {first['detail']}{more}", items)

@@ -85,6 +85,12 @@ def invalid(path: Path, detail: str) -> ProblemError:
     return ProblemError(422, f"{where}: {detail}", [{"pointer": pointer(path), "detail": detail}])
 
 
+def too_many_items(path: Path, count: int, limit: int) -> ProblemError:
+    """A 413 for a list at ``path`` longer than the limit."""
+    where = pointer(path) or "the body"
+    return ProblemError(413, f"{where} has {count} items, more than the limit of {limit}")
+
+
 def problem_from_core(error: InvalidValueError) -> ProblemError:
     return invalid(error.path, error.reason)
 

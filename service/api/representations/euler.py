@@ -11,8 +11,9 @@ from typing_extensions import TypeAliasType
 
 from ... import core
 from ...core.euler import FROM_EULER, TO_EULER
-from ..schemas.arrays import ANY_LENGTH, ItemArray, describe
+from ..schemas.arrays import ANY_LENGTH, ItemArray
 from ..schemas.base import ResponseModel, StrictModel
+from ..schemas.json_values import describe
 from .axis_angle import VECTOR
 from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
 

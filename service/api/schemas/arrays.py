@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -27,7 +26,14 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError, core_schema
 
 from ...core import InvalidValueError
-from .base import NUMBER
+from ...wire.json_outline import RawItems
+from .base import NUMBER, outlined
+from .json_values import (
+    describe,
+    leaves_of,
+    matches,
+    number_error,
+)
 
 #: An item length that varies (Euler angles: one per letter): any length >= 1.
 ANY_LENGTH = None
@@ -128,110 +134,10 @@ class ItemArray:
         }
 
 
-def _number(value: Any) -> float | None:
-    """The float of a JSON number (ints included, bools not); None if not one."""
-    kind = type(value)
-    if kind is float:
-        return value  # type: ignore[no-any-return]
-    if kind is int:
-        try:
-            return float(value)
-        except OverflowError:
-            return math.inf  # beyond float64: reported as out of range
-    return None
-
-
-def describe(value: Any) -> str:
-    """What a JSON value is, for an error: "3 numbers", "a 1 × 1 × 4 array", "a string",
-    "a list of 3 whose item 1 is 2 numbers"."""
-    if isinstance(value, bool):
-        return "true or false"
-    if isinstance(value, int | float):
-        return "a number"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, dict):
-        return "an object"
-    if value is None:
-        return "null"
-    shape = _shape(value)
-    for index, part in enumerate(value):
-        if _shape(part) != shape[1:]:
-            return f"a list of {len(value)} whose item {index} is {describe(part)}"
-    if len(shape) == 1:
-        return f"{shape[0]} {'number' if shape[0] == 1 else 'numbers'}"
-    return f"a {' × '.join(map(str, shape))} array"
-
-
-def _shape(value: Any) -> tuple[int, ...]:
-    """The nesting of ``value`` along its first items: (3, 3) for a matrix, () for a number."""
-    shape = []
-    node = value
-    while isinstance(node, list):
-        shape.append(len(node))
-        if not node:
-            break
-        node = node[0]
-    return tuple(shape)
-
-
-def _matches(value: Any, shape: tuple[int | None, ...]) -> bool:
-    """Whether ``value`` nests as ``shape`` (the numbers themselves not checked)."""
-    if not shape:
-        return not isinstance(value, list)
-    if not isinstance(value, list):
-        return False
-    size = shape[0]
-    if (size is None and not value) or (size is not None and len(value) != size):
-        return False
-    return all(_matches(part, shape[1:]) for part in value)
-
-
-def _leaves(rows: list[Any], shape: tuple[int | None, ...]) -> list[Any] | None:
-    """The leaves of ``rows`` (a list of items of ``shape``), level by level in passes
-    that run in C; None where an item does not nest as ``shape``, or rows differ in length."""
-    level = rows
-    for size in shape:
-        if set(map(type, level)) - {list}:
-            return None
-        lengths = set(map(len, level))
-        if len(lengths) > 1 or (size is not None and lengths - {size}) or lengths == {0}:
-            return None
-        level = list(chain.from_iterable(level))
-    return level
-
-
-def _bad(leaf: Any) -> bool:
-    number = _number(leaf)
-    return number is None or not math.isfinite(number)
-
-
-def _first_bad_number(value: Any, shape: tuple[int | None, ...]) -> tuple[tuple[int, ...], Any]:
-    """(position, value) of the first leaf that is not a finite float64 number."""
-    if not shape:
-        return (), value
-    for index, part in enumerate(value):
-        where, leaf = _first_bad_number(part, shape[1:])
-        if _bad(leaf):
-            return (index, *where), leaf
-    return (), 0.0
-
-
-def _number_error(value: Any, shape: tuple[int | None, ...]) -> PydanticCustomError:
-    where, leaf = _first_bad_number(value, shape)
-    if _number(leaf) is not None:
-        return PydanticCustomError(
-            "number_range", "number is outside the float64 range", {"where": where}
-        )
-    return PydanticCustomError(
-        "number_type", "must be a number, got {got}", {"got": describe(leaf), "where": where}
-    )
-
-
 def _rows_error(item: ItemArray, rows: list[Any], field: str | None) -> PydanticCustomError:
     """The error of a batch some item of which does not nest as an item."""
     for index, row in enumerate(rows):
-        if not _matches(row, item.shape):
+        if not matches(row, item.shape):
             if index == 0:
                 return item.error(describe(rows), field)
             return item.error(f"a batch whose item {index} is {describe(row)}", field)
@@ -265,40 +171,120 @@ def validator(item: ItemArray) -> Any:
 
     def validate(value: Any, info: core_schema.ValidationInfo) -> Any:
         field = info.field_name
+        value = outlined(value, info)
         if isinstance(value, np.ndarray):
-            return value  # parsed apart from the model (service.wire.json_arrays, .npy)
-        node = value
-        for _ in range(item.depth):
-            node = node[0] if isinstance(node, list) and node else None
-        batched = isinstance(node, list) or (isinstance(value, list) and not value)
-        if not batched:
-            single = _single(value, item.shape)
-            if single is not None:
-                return single
-        rows = value if batched else [value]
-        leaves = _leaves(rows, item.shape)
-        if leaves is None:
-            raise _rows_error(item, rows, field) if batched else item.error(describe(value), field)
-        shape = (ANY_LENGTH, *item.shape) if batched else item.shape
-        kinds = set(map(type, leaves))
-        if list in kinds:  # nested deeper than an item
-            raise item.error(describe(value), field)
-        if kinds - {float, int}:
-            raise _number_error(value, shape)
-        try:
-            array = np.array(leaves, dtype=np.float64)
-        except OverflowError:  # an integer beyond float64
-            raise _number_error(value, shape) from None
-        if not batched or not np.isfinite(array).all():  # a number beyond float64
-            raise _number_error(value, shape)
-        sizes = [len(rows)]
-        node = rows[0] if rows else None
-        for size in item.shape:
-            sizes.append(len(node) if isinstance(node, list) else (size or 0))
-            node = node[0] if isinstance(node, list) and node else None
-        return array.reshape(sizes)
+            # A large body's clean batch (service.wire.json_arrays), or a .npy body's array.
+            return value
+        if isinstance(value, RawItems):
+            return _outlined_batch(item, value, field)
+        return _validated(item, value, field)
 
     return validate
+
+
+def _batched(value: Any, depth: int) -> bool:
+    """Whether a JSON value at an array field is a batch (its first item a list of items)."""
+    node = value
+    for _ in range(depth):
+        node = node[0] if isinstance(node, list) and node else None
+    return isinstance(node, list) or (isinstance(value, list) and not value)
+
+
+def _validated(item: ItemArray, value: Any, field: str | None) -> Any:
+    batched = _batched(value, item.depth)
+    if not batched:
+        single = _single(value, item.shape)
+        if single is not None:
+            return single
+    rows = value if batched else [value]
+    leaves = leaves_of(rows, item.shape)
+    if leaves is None:
+        raise _rows_error(item, rows, field) if batched else item.error(describe(value), field)
+    shape = (ANY_LENGTH, *item.shape) if batched else item.shape
+    kinds = set(map(type, leaves))
+    if list in kinds:  # nested deeper than an item
+        raise item.error(describe(value), field)
+    if kinds - {float, int}:
+        raise number_error(value, shape)
+    try:
+        array = np.array(leaves, dtype=np.float64)
+    except OverflowError:  # an integer beyond float64
+        raise number_error(value, shape) from None
+    if not batched or not np.isfinite(array).all():  # a number beyond float64
+        raise number_error(value, shape)
+    return array.reshape(_sizes(rows, item.shape))
+
+
+def _sizes(rows: list[Any], shape: tuple[int | None, ...]) -> list[int]:
+    """The array shape of ``rows``, a list of items that nest as ``shape`` alike."""
+    sizes = [len(rows)]
+    node = rows[0] if rows else None
+    for size in shape:
+        sizes.append(len(node) if isinstance(node, list) else (size or 0))
+        node = node[0] if isinstance(node, list) and node else None
+    return sizes
+
+
+# --- a large body's batch, read a group of items at a time --------------------------------
+
+#: A cut-out batch up to this size is read whole and validated as any value.
+WHOLE_BYTES = 64 * 1024
+
+
+def _outlined_batch(item: ItemArray, raw: RawItems, field: str | None) -> Any:
+    """The value of a batch that a large body's outline cut out.
+
+    Up to WHOLE_BYTES it is read whole and validated as any value. A larger
+    one is read a group of items at a time, in order, and the first group
+    with a fault ends the reading: its first fault is the error, found as
+    :func:`_validated` finds one in a whole value (a batch's first item that
+    does not nest as an item, else its first value that is not a finite
+    number). So a string where numbers belong is answered as soon as it is
+    read, and memory holds one group's Python lists, never the whole batch's.
+    """
+    if raw.place.end - raw.place.start <= WHOLE_BYTES:
+        return _validated(item, [v for group in raw.group_values() for v in group], field)
+    arrays = [] if raw.clean is None else [raw.clean]
+    total = 0 if raw.clean is None else len(raw.clean)
+    sizes = None if raw.clean is None else list(raw.clean.shape)
+    for rows in raw.group_values():
+        if total == 0 and not _batched(rows, item.depth):
+            raise item.error(f"a list of {raw.place.items(raw.body)} items", field)
+        leaves = leaves_of(rows, item.shape)
+        if leaves is None or list in set(map(type, leaves)):
+            index = next((k for k, row in enumerate(rows) if not matches(row, item.shape)), None)
+            if index is None:
+                raise item.error("a batch of items of different lengths", field)
+            where = total + index
+            raise item.error(f"a batch whose item {where} is {describe(rows[index])}", field)
+        group_sizes = _sizes(rows, item.shape)
+        if sizes is not None and sizes[1:] != group_sizes[1:]:
+            raise item.error("a batch of items of different lengths", field)
+        sizes = group_sizes
+        arrays.append(_group_array(rows, leaves, item.shape, total))
+        total += len(rows)
+    return np.concatenate(arrays)
+
+
+def _group_array(
+    rows: list[Any], leaves: list[Any], shape: tuple[int | None, ...], offset: int
+) -> np.ndarray:
+    """A group's array; else the error of its first value that is not a finite float64
+    number (its place counted from the whole batch's first item)."""
+    if not set(map(type, leaves)) - {float, int}:
+        try:
+            array = np.array(leaves, dtype=np.float64)
+        except OverflowError:
+            pass  # an integer beyond float64
+        else:
+            if np.isfinite(array).all():
+                return array.reshape(_sizes(rows, shape))
+    error = number_error(rows, (ANY_LENGTH, *shape))
+    where = list(error.context["where"]) if error.context else [0]
+    where[0] += offset
+    raise PydanticCustomError(
+        error.type, error.message_template, {**(error.context or {}), "where": tuple(where)}
+    )
 
 
 def item_of(field: FieldInfo) -> ItemArray | None:

@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, WithJsonSchema, WrapValidator
+from pydantic_core.core_schema import ValidatorFunctionWrapHandler
+
+from ...wire.json_outline import CONTEXT_KEY
 
 #: The JSON schema of a float64.
 NUMBER: dict[str, Any] = {"type": "number", "format": "double"}
@@ -41,12 +44,32 @@ def fixed_size(shape: tuple[int, ...], description: str) -> WithJsonSchema:
     return WithJsonSchema({**schema, "description": description})
 
 
+def outlined(value: Any, info: ValidationInfo) -> Any:
+    """What a marker of a large body's outline stands for (:mod:`service.wire.json_outline`),
+    or ``value`` itself when it is not one."""
+    if type(value) is str and info.context:
+        return info.context.get(CONTEXT_KEY, {}).get(value, value)
+    return value
+
+
+def _outlined_list(value: Any, handler: ValidatorFunctionWrapHandler, info: ValidationInfo) -> Any:
+    found = outlined(value, info)
+    # A list of a large body's outline was validated a group of items at a time.
+    return found if found is not value else handler(value)
+
+
+#: On a list field: it may come validated apart, as the items of a large body's list.
+OUTLINED_LIST = WrapValidator(_outlined_list)
+
+
 __all__ = [
     "NUMBER",
+    "OUTLINED_LIST",
     "Omittable",
     "ResponseModel",
     "StrictModel",
     "fixed_size",
+    "outlined",
 ]
 
 

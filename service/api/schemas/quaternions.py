@@ -12,7 +12,7 @@ from pydantic.config import JsonDict
 
 from ..representations.quaternion import QUATERNION, OneOrder
 from .arrays import ItemArray
-from .base import Omittable, ResponseModel, StrictModel
+from .base import OUTLINED_LIST, Omittable, ResponseModel, StrictModel
 from .rotations import QuaternionOrder
 
 NORMS = ItemArray("Number", (), "a number", "A number.")
@@ -64,7 +64,7 @@ UNIT_J: JsonDict = {"wxyz": [0, 0, 1, 0]}
 class MultiplyRequest(StrictModel):
     """The Hamilton product of the factors, in written order."""
 
-    factors: list[QuaternionValue] = Field(
+    factors: Annotated[list[QuaternionValue], OUTLINED_LIST] = Field(
         min_length=1,
         description="p, q, …: the product p q ⋯ in written order (n >= 1).",
         examples=[[UNIT_I, UNIT_J]],
@@ -77,7 +77,7 @@ class MultiplyRequest(StrictModel):
 class AddRequest(StrictModel):
     """The sum of the terms."""
 
-    terms: list[QuaternionValue] = Field(
+    terms: Annotated[list[QuaternionValue], OUTLINED_LIST] = Field(
         min_length=1,
         description="p, q, …: the sum p + q + ⋯ (n >= 1).",
         examples=[[UNIT_I, UNIT_J]],

@@ -17,7 +17,7 @@ from ... import core
 from ..representations import DEFAULT_INCLUDE, OutputKind, Rotation, RotationResult
 from ..representations.axis_angle import VECTOR
 from ..representations.euler import OUTPUT_SEQUENCE_PATTERN
-from .base import Omittable, ResponseModel, StrictModel
+from .base import OUTLINED_LIST, Omittable, ResponseModel, StrictModel
 
 # Enumerations used by several models are named type aliases: the spec then holds
 # each once, as a component schema, and SDK generators make one enum of it
@@ -81,7 +81,7 @@ class EulerOutputSpec(StrictModel):
 class OutputSpec(StrictModel):
     """Which representations the result carries, and how."""
 
-    include: list[OutputKind] = Field(
+    include: Annotated[list[OutputKind], OUTLINED_LIST] = Field(
         default_factory=lambda: list(DEFAULT_INCLUDE),
         description="Representations to return. 'euler' defaults to intrinsic zyx.",
         examples=[["quaternion", "euler"]],
@@ -132,7 +132,7 @@ class ConvertRequest(StrictModel):
 class ComposeRequest(StrictModel):
     """Compose rotations R1, R2, …, Rn, applied in that order."""
 
-    rotations: list[Rotation] = Field(
+    rotations: Annotated[list[Rotation], OUTLINED_LIST] = Field(
         min_length=1,
         description="R1, R2, …, Rn, applied in that order (n >= 1).",
         examples=[[ROTATION_EXAMPLE, {"type": "rotation_vector", "vector": [1.5707963, 0, 0]}]],

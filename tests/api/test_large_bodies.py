@@ -1,0 +1,314 @@
+"""A large body's reading (its outline, batches parsed apart, lists a group at a time)
+changes cost, never outcomes.
+
+Every body here is validated twice: as a small body (the model reads it
+whole) and as a large one (``LARGE_BODY_BYTES`` set to 0, so that the
+outline, the clean batch parse and the group-at-a-time validators run on it).
+With the group sizes at their defaults the two must agree exactly: the
+same values, bit for bit, or the same status, pointer and detail. With
+tiny groups and pieces (a cut after nearly every item), the large reading
+stops at the first group with a fault, so it must give the same status and
+point into the same member (or answer 422 for an invalid value it reads before
+the text that makes the small reading a 400).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+import orjson
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from pydantic import BaseModel
+
+from service.api import validation
+from service.api.schemas import arrays
+from service.api.schemas import quaternions as qs
+from service.api.schemas import rotations as rs
+from service.api.validation import batch_fields, list_fields, parse
+from service.wire import json_arrays, json_structure
+from service.wire.problems import ProblemError
+
+LIMIT = 1_000_000
+
+
+#: The group sizes of the test running (see :func:`_groups`).
+GROUPS = ["default"]
+
+
+@pytest.fixture(autouse=True, params=["default", "tiny"])
+def _groups(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Group and piece sizes: the defaults, or a few bytes (groups of one or two items, and
+    every batch read a group at a time, however small)."""
+    GROUPS[0] = request.param
+    if request.param == "tiny":
+        monkeypatch.setattr(json_arrays, "PIECE_BYTES", 7)
+        monkeypatch.setattr(json_structure, "GROUP_BYTES", 5)
+        monkeypatch.setattr(json_structure, "WINDOW_BYTES", 3)
+        monkeypatch.setattr(arrays, "WHOLE_BYTES", 0)
+
+
+def plain(value: Any) -> Any:
+    """A model's field values as plain Python (arrays and tuples as lists)."""
+    if isinstance(value, BaseModel):
+        return {name: plain(getattr(value, name)) for name in type(value).model_fields}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, list | tuple):
+        return [plain(item) for item in value]
+    return value
+
+
+def _float_bits(value: Any) -> Any:
+    if isinstance(value, dict):
+        return [(key, _float_bits(item)) for key, item in value.items()]
+    if isinstance(value, list):
+        return [_float_bits(item) for item in value]
+    if isinstance(value, float):
+        return np.float64(value).tobytes()
+    return value
+
+
+def outcome(model: type[BaseModel], body: bytes, large: bool) -> Any:
+    threshold = 0 if large else 1 << 40
+    saved = validation.LARGE_BODY_BYTES
+    validation.LARGE_BODY_BYTES = threshold
+    try:
+        parsed = plain(parse(model, bytearray(body), LIMIT))
+        return ("ok", parsed, _float_bits(parsed))
+    except ProblemError as problem:
+        first = problem.errors[0]["pointer"] if problem.errors else None
+        return (problem.status, first, problem.detail)
+    finally:
+        validation.LARGE_BODY_BYTES = saved
+
+
+def same_outcome(model: type[BaseModel], body: bytes) -> None:
+    groups = GROUPS[0]
+    small, large = outcome(model, body, False), outcome(model, body, True)
+    if small[0] == 400:  # a parser's words and byte positions: only the status must agree
+        # Read a group at a time, a batch's first fault ends the reading: it may be an
+        # invalid value before the text that breaks a JSON rule.
+        assert large[0] == 400 or (groups == "tiny" and large[0] == 422), (large, small)
+        return
+    if groups == "default" or small[0] == "ok":
+        assert large == small
+        return
+    assert large[0] == small[0], (large, small)
+    if small[0] == 422:
+        member = "/".join(small[1].split("/")[:3])
+        assert large[1].startswith(member), (large, small)
+
+
+ROTATION = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 0.5}
+
+# Bodies around a batch: valid ones, and every way to be not quite one.
+numbers = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False).map(repr),
+    st.integers(-(2**70), 2**70).map(str),
+    st.sampled_from(["-0", "0", "-0.0", "1e400", "-1e400", "1e-400", "1E+2", "0.1e1", "01", "1.",
+                     ".5", "+1", "true", "false", "null", '"1"', '"]]"', "[]", "{}", "NaN"]),
+)  # fmt: skip
+blank = st.sampled_from(["", " ", "\n", "\t ", "\r\n"])
+
+
+@st.composite
+def array_text(draw: st.DrawFn, item: int) -> str:
+    """An array of rows of about ``item`` numbers, written with random blanks."""
+    rows = []
+    for _ in range(draw(st.integers(0, 6))):
+        length = draw(st.sampled_from([item, item, item, item - 1, item + 1, 0]))
+        values = [draw(numbers) for _ in range(max(length, 0))]
+        row = draw(blank) + "[" + ",".join(draw(blank) + v + draw(blank) for v in values) + "]"
+        rows.append(row)
+    return "[" + ",".join(rows) + draw(blank) + "]"
+
+
+@given(array_text(3), st.sampled_from(["active", "passive", "sideways"]), st.data())
+def test_apply_bodies(vectors: str, convention: str, data: st.DataObject) -> None:
+    layout = data.draw(st.sampled_from(["first", "last", "dup", "escaped", "nested", "string"]))
+    rotation = json.dumps(ROTATION)
+    if layout == "first":
+        body = f'{{"vectors": {vectors}, "rotation": {rotation}, "convention": "{convention}"}}'
+    elif layout == "last":
+        body = f'{{"rotation": {rotation}, "convention": "{convention}", "vectors": {vectors}}}'
+    elif layout == "dup":  # the last one counts
+        body = f'{{"rotation": {rotation}, "vectors": [[1, 2, 3]], "vectors": {vectors}}}'
+    elif layout == "escaped":
+        body = f'{{"rotation": {rotation}, "vect\\u006frs" : {vectors}}}'
+    elif layout == "nested":
+        body = f'{{"rotation": {{"type": "axis_angle", "axis": [0,0,1], "angle": 1, "vectors": {vectors}}}, "vectors": [1,2,3]}}'  # noqa: E501
+    else:
+        body = f'{{"rotation": {rotation}, "convention": "{json.dumps(vectors)[1:-1]}", "vectors": {vectors}}}'  # noqa: E501
+    same_outcome(rs.ApplyRequest, body.encode())
+
+
+@given(st.sampled_from(["wxyz", "xyzw"]), array_text(4))
+def test_quaternion_bodies(order: str, values: str) -> None:
+    body = f'{{"rotation": {{"type": "quaternion", "{order}": {values}}}}}'
+    same_outcome(rs.ConvertRequest, body.encode())
+    body = f'{{"quaternion": {{"{order}": {values}}}, "order": "xyzw"}}'
+    same_outcome(qs.UnaryRequest, body.encode())
+
+
+@given(array_text(3))
+def test_matrix_and_euler_bodies(rows: str) -> None:
+    matrices = "[" + ",".join([rows] * 2) + "]"
+    body = f'{{"rotation": {{"type": "matrix", "matrix": {matrices}}}}}'
+    same_outcome(rs.ConvertRequest, body.encode())
+    euler = f'{{"type": "euler", "sequence": "zyx", "intrinsic": true, "angles": {rows}}}'
+    same_outcome(rs.ConvertRequest, f'{{"rotation": {euler}}}'.encode())
+
+
+@given(array_text(1))
+def test_angle_batches(rows: str) -> None:
+    flat = rows.replace("[", "").replace("]", "")
+    body = f'{{"rotation": {{"type": "axis_angle", "axis": [0, 0, 1], "angle": [{flat}]}}}}'
+    same_outcome(rs.ConvertRequest, body.encode())
+
+
+quaternion_objects = st.one_of(
+    st.builds(lambda v: {"wxyz": v}, st.lists(st.integers(-3, 3), min_size=3, max_size=5)),
+    st.builds(lambda v: {"xyzw": v}, st.lists(st.integers(-3, 3), min_size=4, max_size=4)),
+    st.sampled_from([{"wxyz": [1, 0, 0, 0], "xyzw": [0, 0, 0, 1]}, {}, [], "q", None, 1]),
+)
+
+
+@given(st.lists(quaternion_objects, max_size=6), st.sampled_from(["wxyz", "xyzw", "zyx"]))
+def test_list_bodies(factors: list[Any], order: str) -> None:
+    body = orjson.dumps({"factors": factors, "order": order})
+    same_outcome(qs.MultiplyRequest, body)
+    body = orjson.dumps({"terms": factors})
+    same_outcome(qs.AddRequest, body)
+
+
+@given(
+    st.lists(
+        st.one_of(st.just(ROTATION), st.sampled_from([{"type": "quaternion", "wxyz": [1, 2]}])),
+        max_size=5,
+    ),
+    st.lists(st.sampled_from(["quaternion", "matrix", "euler", "bogus", 3]), max_size=4),
+)
+def test_compose_bodies(rotations: list[Any], include: list[Any]) -> None:
+    body = orjson.dumps({"rotations": rotations, "output": {"include": include}})
+    same_outcome(rs.ComposeRequest, body)
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        b'[{"rotation": 1}]',
+        b'{"rotation": {"type": "axis_angle", "axis": [0,0,1], "angle": 1}, "vectors": [[1,2,3]]}x',
+        b'{"rotation": {"type": "axis_angle", "axis": [0,0,1], "angle": 1}, "vectors": [[1,2,3]',
+        b'{"rotation" {"type": "axis_angle"}, "vectors": [[1,2,3]]}',
+        b'{"rotation": {"type": "axis_angle", "axis": [0,0,1], "angle": 1},'
+        b' "vectors": [[1,NaN,3]]}',
+        b'{"rotation": {"type": "axis_angle", "axis": [0,0,1], "angle": 1}, "vectors": [[1,2,3]],'
+        b' "junk": [' + b"[" * 70 + b"]" * 70 + b"]}",
+    ],
+)
+def test_bodies_that_are_not_json_are_400_both_ways(body: bytes) -> None:
+    small, large = outcome(rs.ApplyRequest, body, False), outcome(rs.ApplyRequest, body, True)
+    assert large[0] == small[0] == (400 if body[0:1] == b"{" else 422)
+
+
+def test_a_large_clean_batch_is_parsed_into_one_array() -> None:
+    vectors = np.random.default_rng(2).normal(size=(2000, 3))
+    body = orjson.dumps(
+        {"rotation": ROTATION, "vectors": vectors}, option=orjson.OPT_SERIALIZE_NUMPY
+    )
+    parsed = parse(rs.ApplyRequest, body, LIMIT)
+    assert isinstance(parsed.vectors, np.ndarray)
+    assert parsed.vectors.tobytes() == vectors.tobytes()
+    same_outcome(rs.ApplyRequest, body)
+
+
+def test_the_fields_read_apart_follow_the_models() -> None:
+    paths = {field.path for field in batch_fields(rs.ApplyRequest)}
+    assert {("vectors",), ("rotation", "wxyz"), ("rotation", "angles")} <= paths
+    assert {field.path for field in batch_fields(qs.UnaryRequest)} == {
+        ("quaternion", "wxyz"),
+        ("quaternion", "xyzw"),
+    }
+    assert batch_fields(rs.ComposeRequest) == ()  # items of a list are not members
+    assert set(list_fields(rs.ComposeRequest)) == {("rotations",), ("output", "include")}
+    assert set(list_fields(qs.MultiplyRequest)) == {("factors",)}
+
+
+# --- what a large body's reading answers at once ---------------------------------------
+
+BIG = 1 << 17  # over LARGE_BODY_BYTES: the real threshold, no patching
+
+
+def padded(prefix: bytes, unit: bytes, suffix: bytes, size: int = BIG) -> bytes:
+    return prefix + unit * ((size - len(prefix) - len(suffix)) // len(unit) + 1) + suffix
+
+
+def problem(model: type[BaseModel], body: bytes, limit: int = LIMIT) -> ProblemError:
+    assert len(body) > validation.LARGE_BODY_BYTES
+    with pytest.raises(ProblemError) as raised:
+        parse(model, body, limit)
+    return raised.value
+
+
+Q = b'"rotation": {"type": "quaternion", "wxyz": [1, 0, 0, 0]}'
+
+
+def test_a_list_over_the_limit_is_413_before_it_is_parsed() -> None:
+    body = padded(b'{"rotations": [', b'{"type": "quaternion", "wxyz": [1, 0, 0, 0]},', b"1]}")
+    found = problem(rs.ComposeRequest, body, limit=100)
+    assert found.status == 413 and found.detail.startswith("/rotations has ")
+    body = padded(b"{" + Q + b', "vectors": [', b"[1, 2, 3],", b"[1, 2, 3]]}")
+    found = problem(rs.ApplyRequest, body, limit=100)
+    assert found.status == 413 and found.detail.startswith("/vectors has ")
+
+
+def test_a_long_string_is_answered_with_a_stand_in() -> None:
+    body = b'{"rotation": {"type": "quaternion", "wxyz": "' + b"x" * BIG + b'"}}'
+    found = problem(rs.ConvertRequest, body)
+    assert found.status == 422
+    assert found.errors == [
+        {
+            "pointer": "/rotation/wxyz",
+            "detail": "expected 4 numbers [w, x, y, z] or a batch of N × 4, got a string",
+        }
+    ]
+    body = b'{"rotation": {"type": "' + b"x" * BIG + b'"}}'
+    assert f"a string of {BIG} bytes" in problem(rs.ConvertRequest, body).detail
+    bad = b'{"rotation": {"type": "quaternion", "wxyz": "' + b"\\q" * BIG + b'"}}'
+    assert problem(rs.ConvertRequest, bad).status == 400
+
+
+def test_a_string_in_a_batch_is_answered_where_it_is() -> None:
+    body = padded(b"{" + Q + b', "vectors": [', b"[1, 2, 3],", b'[1, 2, "x"]]}')
+    found = problem(rs.ApplyRequest, body)
+    rows = (len(body) - len(Q) - 20) // 10
+    assert found.status == 422
+    assert found.errors is not None
+    pointer = found.errors[0]["pointer"]
+    assert pointer.endswith("/2") and abs(int(pointer.split("/")[2]) - rows) < 5
+    assert found.errors[0]["detail"] == "must be a number, got a string"
+
+
+def test_an_object_with_too_many_members_is_422_at_it() -> None:
+    body = padded(b"{" + Q + b", ", b'"k": 1, ', b'"z": 1}')
+    found = problem(rs.ConvertRequest, body)
+    assert found.status == 422 and found.detail.startswith("the body: has more than")
+
+
+def test_an_array_where_no_list_belongs_is_cut_and_reported_at_its_key() -> None:
+    body = padded(b"{" + Q + b', "junk": [', b"[[]], ", b"1]}")
+    found = problem(rs.ConvertRequest, body)
+    assert found.errors == [{"pointer": "/junk", "detail": "unknown field 'junk'"}]
+
+
+def test_an_invalid_list_item_is_reported_with_its_index() -> None:
+    body = padded(b'{"factors": [', b'{"wxyz": [1, 0, 0, 0]}, ', b'{"wxyz": [1, 0]}]}')
+    found = problem(qs.MultiplyRequest, body)
+    assert found.errors is not None
+    count = (len(body) - 30) // 24
+    index = int(found.errors[0]["pointer"].split("/")[2])
+    assert abs(index - count) < 5 and found.errors[0]["pointer"].endswith("/wxyz")
