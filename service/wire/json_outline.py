@@ -34,6 +34,7 @@ with the model (markers resolved through the validation context).
 
 from __future__ import annotations
 
+import codecs
 import json
 import re
 import secrets
@@ -267,8 +268,11 @@ class _Walk:
     def _shorten(self, start: int, end: int) -> None:
         """A long string: checked, and replaced by one that says how long it was."""
         text = memoryview(self.body)[start:end]
+        if self.body.find(b"\\", start, end) < 0 and _plain_string_is_valid(text):
+            self.cuts.append((start, end, orjson.dumps(_stand_in(end - start - 2))))
+            return
         try:
-            orjson.loads(text)
+            orjson.loads(text)  # escapes to check: the string is made, once
         except orjson.JSONDecodeError:
             try:
                 json.loads(str(text, "utf-8"))
@@ -339,6 +343,24 @@ class _Walk:
         self.cuts = [cut for cut in self.cuts if cut[0] < comma]
         self.cuts.append((comma, place.end - 1, b""))
         return place.end
+
+
+_CONTROL = re.compile(rb"[\x00-\x1f]")
+
+
+def _plain_string_is_valid(text: memoryview) -> bool:
+    """Whether a string token without escapes is valid JSON (no control character, UTF-8),
+    checked a MiB at a time, without making the string."""
+    if _CONTROL.search(text):
+        return False
+    decoder = codecs.getincrementaldecoder("utf-8")()
+    try:
+        for piece in range(0, len(text), 1 << 20):
+            decoder.decode(text[piece : piece + (1 << 20)])
+        decoder.decode(b"", final=True)
+    except UnicodeDecodeError:
+        return False
+    return True
 
 
 def _stand_in(size: int) -> str:
