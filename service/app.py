@@ -1,12 +1,13 @@
 """The ASGI application: wiring only (settings, routers, error handlers, the spec).
 
 Requests pass, outermost first: the observing middleware (access line and
-metrics, for every answer), CORS (when configured), the operations'
-dispatcher (a POST to an operation's path is handled there, see
-:mod:`service.api.dispatch`), then FastAPI's own stack for everything else
-(docs, spec, health, metrics, 404s). The first three wrap FastAPI's stack
-from outside (:class:`ServiceApp`), so that a small call pays for none of
-FastAPI's layers it does not use.
+metrics, for every answer), CORS (when configured), the shutdown guard (a
+request the server cuts off at shutdown is answered 503, see
+:mod:`service.runtime.shutdown`), the operations' dispatcher (a POST to an
+operation's path is handled there, see :mod:`service.api.dispatch`), then
+FastAPI's own stack for everything else (docs, spec, health, metrics, 404s).
+The first four wrap FastAPI's stack from outside (:class:`ServiceApp`), so
+that a small call pays for none of FastAPI's layers it does not use.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from .runtime.metrics import metrics_endpoint
 from .runtime.observe import ObservingMiddleware
 from .runtime.readiness import readiness
 from .runtime.settings import Settings, get_settings
+from .runtime.shutdown import ShutdownMiddleware
 
 OPERATIONS = (*rotations.OPERATIONS, *quaternions.OPERATIONS)
 
@@ -98,6 +100,9 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
                 max_age=600,
             )
         )
+    # Inside the observing middleware (its 503 is logged and counted) and CORS (a
+    # browser can read it).
+    front.append(Middleware(ShutdownMiddleware))
     front.append(Middleware(OperationDispatcher, operations=OPERATIONS, limits=limits))
     application.front = tuple(front)
 

@@ -8,6 +8,10 @@ is checked (the access log shows it, with user agent
 does ``/ready`` answer 200, so a load balancer or a readiness probe sends no
 traffic to a process whose math does not work (a broken numpy build, say); a
 failed self-test fails startup, and uvicorn exits with an error.
+
+Not ready again from the moment shutdown begins: the stop signal itself marks
+it (:mod:`.shutdown`), so ``/ready`` answers 503 through uvicorn's lame duck
+and drain, before the listener closes.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from fastapi import FastAPI
 from starlette.types import Message
 
 from .metrics import UNCOUNTED_KEY
+from .shutdown import not_ready_on_signal
 
 _SELF_TEST_PATH = "/v1/rotations/convert"
 _SELF_TEST_BODY = (
@@ -86,6 +91,11 @@ async def self_test(application: FastAPI) -> None:
 async def readiness(application: FastAPI) -> AsyncIterator[None]:
     """The lifespan: ready after the self-test passes, not ready once shutdown begins."""
     await self_test(application)
-    application.state.ready = True
-    yield
+
+    def mark_not_ready() -> None:
+        application.state.ready = False
+
+    with not_ready_on_signal(mark_not_ready):
+        application.state.ready = True
+        yield
     application.state.ready = False

@@ -48,6 +48,7 @@ def uvicorn_options(settings: Settings) -> dict[str, Any]:
         "log_config": uvicorn_log_config(settings.log_level),
         "access_log": False,
         "timeout_graceful_shutdown": settings.graceful_timeout,
+        "timeout_lame_duck": settings.lame_duck,
         "timeout_keep_alive": settings.keep_alive_timeout,
         "forwarded_allow_ips": settings.forwarded_allow_ips,
     }

@@ -118,6 +118,18 @@ class Settings(BaseSettings):
                 )
         return origins
 
+    # Shutdown (hostile load)
+    lame_duck: int = Field(
+        0,
+        ge=0,
+        le=60,
+        description="Seconds a stopping worker keeps its listener open after SIGTERM, "
+        "answering /ready with 503 and closing each connection after its next answer, "
+        "before the graceful timeout's drain begins (ROTATION_LAME_DUCK); 0 (the default) "
+        "closes the listener at once. Lame duck plus graceful timeout must stay below the "
+        "orchestrator's grace period.",
+    )
+
 
 @lru_cache
 def get_settings() -> Settings:
