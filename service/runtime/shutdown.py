@@ -60,22 +60,22 @@ def not_ready_on_signal(mark_not_ready: Callable[[], None]) -> Iterator[None]:
         yield
         return
     previous: dict[int, Callable[[int, FrameType | None], Any]] = {}
-    for sig in STOP_SIGNALS:
-        handler = signal.getsignal(sig)
+    for stop in STOP_SIGNALS:
+        handler = signal.getsignal(stop)
         if callable(handler):
-            previous[sig] = handler
+            previous[stop] = handler
 
     def on_signal(sig: int, frame: FrameType | None) -> None:
         mark_not_ready()
         previous[sig](sig, frame)
 
-    for sig in previous:
-        signal.signal(sig, on_signal)
+    for stop in previous:
+        signal.signal(stop, on_signal)
     try:
         yield
     finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        for stop, handler in previous.items():
+            signal.signal(stop, handler)
 
 
 class ShutdownMiddleware:
