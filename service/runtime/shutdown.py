@@ -59,7 +59,7 @@ def not_ready_on_signal(mark_not_ready: Callable[[], None]) -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous: dict[int, Callable[[int, FrameType | None], Any]] = {}
+    previous: dict[signal.Signals, Callable[[int, FrameType | None], Any]] = {}
     for stop in STOP_SIGNALS:
         handler = signal.getsignal(stop)
         if callable(handler):
@@ -67,7 +67,7 @@ def not_ready_on_signal(mark_not_ready: Callable[[], None]) -> Iterator[None]:
 
     def on_signal(sig: int, frame: FrameType | None) -> None:
         mark_not_ready()
-        previous[sig](sig, frame)
+        previous[signal.Signals(sig)](sig, frame)
 
     for stop in previous:
         signal.signal(stop, on_signal)
