@@ -37,7 +37,8 @@ spec:
         prometheus.io/port: "8000"
         prometheus.io/path: /metrics
     spec:
-      # preStop (5 s) + ROTATION_GRACEFUL_TIMEOUT (20 s) fit inside this.
+      # preStop (5 s) + ROTATION_LAME_DUCK (0 s) + ROTATION_GRACEFUL_TIMEOUT (20 s)
+      # fit inside this.
       terminationGracePeriodSeconds: 30
       automountServiceAccountToken: false
       securityContext:
@@ -59,6 +60,10 @@ spec:
               value: "1"
             - name: ROTATION_GRACEFUL_TIMEOUT
               value: "20"
+            # No lame duck: the preStop pause has already taken the pod out of
+            # the Service by the time SIGTERM comes (docs/deployment.md#stopping).
+            - name: ROTATION_LAME_DUCK
+              value: "0"
             # Longer than the idle timeout of most cloud load balancers (60 s),
             # so the balancer, not the server, closes idle connections.
             - name: ROTATION_KEEP_ALIVE_TIMEOUT

@@ -176,9 +176,23 @@ def test_the_grace_period_covers_the_drain() -> None:
     pod = _one("Deployment")["spec"]["template"]["spec"]
     container = _container()
     env = {item["name"]: item["value"] for item in container["env"]}
-    drain = Settings(graceful_timeout=int(env["ROTATION_GRACEFUL_TIMEOUT"])).graceful_timeout
+    settings = Settings(
+        graceful_timeout=int(env["ROTATION_GRACEFUL_TIMEOUT"]),
+        lame_duck=int(env["ROTATION_LAME_DUCK"]),
+    )
     pre_stop = container["lifecycle"]["preStop"]["sleep"]["seconds"]
-    assert pre_stop + drain < pod["terminationGracePeriodSeconds"]
+    stopping = pre_stop + settings.lame_duck + settings.graceful_timeout
+    assert stopping < pod["terminationGracePeriodSeconds"]
+
+
+def test_the_image_stops_inside_docker_stops_grace() -> None:
+    image_env = {
+        name.removeprefix("ROTATION_").lower(): value
+        for name, value in _dockerfile_env().items()
+        if name.startswith("ROTATION_")
+    }
+    settings = Settings(**image_env)
+    assert settings.lame_duck + settings.graceful_timeout < 10  # docker stop's default -t
 
 
 def _setting_names() -> set[str]:

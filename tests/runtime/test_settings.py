@@ -45,6 +45,7 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_GRACEFUL_TIMEOUT": "25",
         "ROTATION_KEEP_ALIVE_TIMEOUT": "75",
         "ROTATION_FORWARDED_ALLOW_IPS": "10.0.0.1,10.0.0.2",
+        "ROTATION_LAME_DUCK": "3",
     }
     assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
     for name, value in environment.items():
@@ -65,6 +66,7 @@ def test_every_setting_comes_from_its_environment_variable(
         "graceful_timeout": 25,
         "keep_alive_timeout": 75,
         "forwarded_allow_ips": "10.0.0.1,10.0.0.2",
+        "lame_duck": 3,
     }
 
 
@@ -80,6 +82,8 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_CORS_ORIGINS", "app.example", "scheme://host[:port]"),
         ("ROTATION_GRACEFUL_TIMEOUT", "-1", "greater than or equal to 0"),
         ("ROTATION_BODY_TIMEOUT", "0", "greater than 0"),
+        ("ROTATION_LAME_DUCK", "-1", "greater than or equal to 0"),
+        ("ROTATION_LAME_DUCK", "61", "less than or equal to 60"),
     ],
 )
 def test_a_bad_value_is_refused_with_its_name(
