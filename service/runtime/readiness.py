@@ -95,7 +95,7 @@ async def readiness(application: FastAPI) -> AsyncIterator[None]:
     def mark_not_ready() -> None:
         application.state.ready = False
 
+    application.state.ready = True
     with not_ready_on_signal(mark_not_ready):
-        application.state.ready = True
         yield
     application.state.ready = False

@@ -12,10 +12,12 @@ give it:
   learn that the process stops only when its connections are refused.
   :func:`not_ready_on_signal` therefore chains a handler before uvicorn's own
   for each signal uvicorn stops on: the first one marks the app not ready,
-  then uvicorn's handler runs as before. (uvicorn installs its handlers with
-  :func:`signal.signal` before the lifespan starts, and restores the ones it
-  found when it exits; only a Python handler is chained, so under a server
-  that handles no signals in Python nothing changes.)
+  then uvicorn's handler runs as before; a signal that came before the
+  lifespan started (uvicorn's server already stopping) marks it at once.
+  (uvicorn installs its handlers with :func:`signal.signal` before the
+  lifespan starts, and restores the ones it found when it exits; only a
+  Python handler is chained, so under a server that handles no signals in
+  Python nothing changes.)
 - **The answer to a cut-off request.** When the drain's time is up, uvicorn
   cancels the requests' tasks; the cancellation surfaces in the app as
   :class:`asyncio.CancelledError`, which uvicorn then logs with a traceback
@@ -71,11 +73,21 @@ def not_ready_on_signal(mark_not_ready: Callable[[], None]) -> Iterator[None]:
 
     for stop in previous:
         signal.signal(stop, on_signal)
+    # A signal that came while the worker was still starting (a supervisor stopping as its
+    # workers start) reached uvicorn's handler alone; its server says so.
+    if any(_stopping(handler) for handler in previous.values()):
+        mark_not_ready()
     try:
         yield
     finally:
         for stop, handler in previous.items():
             signal.signal(stop, handler)
+
+
+def _stopping(handler: Callable[..., Any]) -> bool:
+    """Whether ``handler`` is a bound ``handle_exit`` of a server that is stopping already
+    (uvicorn's ``Server.should_exit``); False for any other handler."""
+    return getattr(getattr(handler, "__self__", None), "should_exit", False) is True
 
 
 class ShutdownMiddleware:

@@ -180,3 +180,26 @@ def test_the_lifespan_is_not_ready_from_the_stop_signal_on(recorded_sigterm: lis
 
     assert asyncio.run(lifespan()) == [True, False]
     assert recorded_sigterm == [signal.SIGTERM]
+
+
+class _StoppingServer:
+    """Stands for uvicorn's Server that a signal reached before the lifespan started."""
+
+    should_exit = True
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        raise AssertionError("not called again: no signal comes after")
+
+
+def test_a_signal_before_the_lifespan_started_marks_not_ready_at_once() -> None:
+    server = _StoppingServer()
+    previous = signal.signal(signal.SIGTERM, server.handle_exit)
+    marks: list[str] = []
+    try:
+        with not_ready_on_signal(lambda: marks.append("not ready")):
+            assert marks == ["not ready"]
+        server.should_exit = False
+        with not_ready_on_signal(lambda: marks.append("again")):
+            assert marks == ["not ready"]  # a server still serving is left ready
+    finally:
+        signal.signal(signal.SIGTERM, previous)
