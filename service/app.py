@@ -21,7 +21,7 @@ from .api import health
 from .api.dispatch import OperationDispatcher
 from .api.docs_pages import install_docs
 from .api.endpoint import Limits, router
-from .api.errors import install_error_handlers
+from .api.errors import install_error_handlers, shutting_down
 from .api.openapi import build_openapi
 from .api.operations import quaternions, rotations
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
@@ -102,7 +102,7 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
         )
     # Inside the observing middleware (its 503 is logged and counted) and CORS (a
     # browser can read it).
-    front.append(Middleware(ShutdownMiddleware))
+    front.append(Middleware(ShutdownMiddleware, cut_off=shutting_down))
     front.append(Middleware(OperationDispatcher, operations=OPERATIONS, limits=limits))
     application.front = tuple(front)
 

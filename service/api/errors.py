@@ -48,6 +48,20 @@ def unexpected_problem(request: Request, exc: Exception) -> Response:
     return problem_response(ProblemError(500, "the server failed to handle this request"))
 
 
+SHUTTING_DOWN_DETAIL = (
+    "the server is shutting down and stopped this request before answering it; send it again"
+)
+
+
+def shutting_down() -> Response:
+    """The answer to a request the server cut off as it stopped (service.runtime.shutdown):
+    a 503 problem that closes the connection."""
+    problem = ProblemError(
+        503, SHUTTING_DOWN_DETAIL, title="Shutting down", headers={"connection": "close"}
+    )
+    return problem_response(problem)
+
+
 async def _on_unexpected(request: Request, exc: Exception) -> Response:
     return unexpected_problem(request, exc)
 

@@ -41,14 +41,8 @@ from typing import Any
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from ..wire.problems import ProblemError, problem_response
-
 #: The signals uvicorn stops a worker on (uvicorn.server.HANDLED_SIGNALS, but SIGBREAK).
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-CUT_OFF_DETAIL = (
-    "the server is shutting down and stopped this request before answering it; send it again"
-)
 
 
 @contextmanager
@@ -91,10 +85,12 @@ def _stopping(handler: Callable[..., Any]) -> bool:
 
 
 class ShutdownMiddleware:
-    """ASGI middleware: a request cancelled by the server is answered 503, not 500."""
+    """ASGI middleware: a request cancelled by the server gets ``cut_off()``'s answer (the
+    app's problem+json 503, :func:`service.api.errors.shutting_down`), not uvicorn's 500."""
 
-    def __init__(self, app: ASGIApp) -> None:
+    def __init__(self, app: ASGIApp, cut_off: Callable[[], ASGIApp]) -> None:
         self.app = app
+        self.cut_off = cut_off
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -119,7 +115,4 @@ class ShutdownMiddleware:
             # Ended here rather than re-raised: uvicorn would log a traceback per request.
             task.uncancel()
             if not started:
-                problem = ProblemError(
-                    503, CUT_OFF_DETAIL, title="Shutting down", headers={"connection": "close"}
-                )
-                await problem_response(problem)(scope, receive, send)
+                await self.cut_off()(scope, receive, send)

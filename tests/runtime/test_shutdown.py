@@ -17,10 +17,11 @@ import orjson
 import pytest
 from starlette.types import Message, Receive, Scope, Send
 
+from service.api.errors import SHUTTING_DOWN_DETAIL, shutting_down
 from service.app import create_app
 from service.runtime.readiness import readiness
 from service.runtime.settings import Settings
-from service.runtime.shutdown import CUT_OFF_DETAIL, ShutdownMiddleware, not_ready_on_signal
+from service.runtime.shutdown import ShutdownMiddleware, not_ready_on_signal
 
 CONVERT = "/v1/rotations/convert"
 
@@ -85,7 +86,7 @@ def test_a_request_cut_off_by_the_server_gets_a_problem_503_through_the_whole_ap
         "type": "about:blank",
         "title": "Shutting down",
         "status": 503,
-        "detail": CUT_OFF_DETAIL,
+        "detail": SHUTTING_DOWN_DETAIL,
     }
     assert sent[-1].get("more_body", False) is False
 
@@ -97,7 +98,8 @@ def test_an_answer_under_way_is_not_replaced_and_the_request_ends_quietly() -> N
         await receive()
         await receive()  # blocks: cancelled here
 
-    sent, task = asyncio.run(_cut_off(ShutdownMiddleware(streaming), _scope()))
+    guarded = ShutdownMiddleware(streaming, cut_off=shutting_down)
+    sent, task = asyncio.run(_cut_off(guarded, _scope()))
     assert task.done() and not task.cancelled() and task.exception() is None
     assert [m["type"] for m in sent] == ["http.response.start", "http.response.body"]
 
@@ -116,7 +118,7 @@ def test_a_cancelled_error_the_server_did_not_send_is_not_swallowed() -> None:
             return {"type": "http.request"}
 
         with pytest.raises(asyncio.CancelledError):
-            await ShutdownMiddleware(raising)(_scope(), receive, send)
+            await ShutdownMiddleware(raising, cut_off=shutting_down)(_scope(), receive, send)
         return sent
 
     assert asyncio.run(run()) == []
