@@ -2,9 +2,11 @@
 
 Logs are JSON lines on stdout (see :mod:`.logging_json`); uvicorn's
 plain-text access log is off, the app's own JSON access log replaces it.
-On SIGTERM or SIGINT uvicorn stops accepting connections, lets the requests
-in flight finish (up to ``ROTATION_GRACEFUL_TIMEOUT`` seconds) and exits; with
-several workers, the supervisor passes the signal on to each of them.
+On SIGTERM or SIGINT uvicorn keeps its listener open for ``ROTATION_LAME_DUCK``
+seconds (``/ready`` answering 503, see :mod:`.shutdown`), stops accepting
+connections, lets the requests in flight finish (up to
+``ROTATION_GRACEFUL_TIMEOUT`` seconds) and exits; with several workers, the
+supervisor passes the signal on to each of them.
 
 With several workers on Linux, each worker listens on a socket of its own
 (``SO_REUSEPORT``) so that connections are spread evenly among them; see
