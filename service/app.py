@@ -67,6 +67,9 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
         max_batch=settings.max_batch,
         max_body_bytes=settings.max_body_bytes,
         body_timeout=settings.body_timeout,
+        min_upload_rate=settings.min_upload_rate,
+        upload_grace=settings.upload_grace,
+        max_inflight_bytes=settings.max_inflight_bytes,
     )
     application.state.limits = limits
     application.state.ready = False

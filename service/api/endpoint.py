@@ -8,7 +8,7 @@ around ``run`` is the same for all (:func:`handle`):
 
 1. the media type must be JSON, or ``.npy`` where the operation takes one
    (415 otherwise);
-2. the body is read as it streams in, within the limits (413, 408);
+2. the body is read as it streams in, within the limits (413, 408, 503);
 3. it is validated by the request model (:mod:`.validation`: 400, 422);
 4. ``run`` computes the answer (core errors are 422s pointing into the
    request; lists over the batch limit 413s);
@@ -21,7 +21,7 @@ Small bodies are handled on the event loop; large ones in a worker thread.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -35,6 +35,8 @@ from starlette.responses import Response
 from ..wire import npy
 from ..wire.body import (
     JSON_MEDIA_TYPE,
+    HeldBytes,
+    Pace,
     answer_type,
     headers_of,
     media_type_of,
@@ -54,11 +56,24 @@ _BODY_HEADER_KEY = BODY_HEADER.lower().encode()
 
 @dataclass(frozen=True)
 class Limits:
-    """The request limits an app enforces (from its settings)."""
+    """The request limits an app enforces (from its settings), and ``held``, the body
+    bytes its worker holds now against ``max_inflight_bytes`` (one app per worker)."""
 
     max_batch: int
     max_body_bytes: int
     body_timeout: float
+    min_upload_rate: float = 0.0
+    upload_grace: float = 0.0
+    max_inflight_bytes: int | None = None  # None: max_body_bytes, one body at a time
+    held: HeldBytes = field(init=False, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        bound = self.max_inflight_bytes or self.max_body_bytes
+        object.__setattr__(self, "held", HeldBytes(bound))
+
+    @property
+    def pace(self) -> Pace:
+        return Pace(self.body_timeout, self.min_upload_rate, self.upload_grace)
 
 
 @dataclass(frozen=True)
@@ -101,24 +116,39 @@ async def handle(request: Request, operation: Operation, limits: Limits) -> Resp
     accepted = [JSON_MEDIA_TYPE, *(npy.BINARY_MEDIA_TYPES if binary else ())]
     require_media_type(media_type, accepted)
     declared = headers.get(b"content-length")
-    try:
-        body = await read_body(
-            request.receive,
-            limits.max_body_bytes,
-            int(declared) if declared and declared.isdigit() else None,
-            limits.body_timeout,
-        )
-    except ClientDisconnect:
-        # Nobody reads this answer; its status says what happened (logs, metrics).
-        raise ProblemError(CLIENT_CLOSED, "the client closed the connection mid-body") from None
+    with limits.held.account() as account:  # gives the body's bytes back however it ends
+        try:
+            body = await read_body(
+                request.receive,
+                limits.max_body_bytes,
+                int(declared) if declared and declared.isdigit() else None,
+                limits.pace,
+                account,
+            )
+        except ClientDisconnect:
+            # Nobody reads this answer; its status says what happened (logs, metrics).
+            raise ProblemError(CLIENT_CLOSED, "the client closed the connection mid-body") from None
+        held: list[bytes | bytearray] = [body]
+        del body  # only ``held`` keeps it: the work lets go of it once parsed
+        return await _answer(request, operation, limits, headers, media_type, held)
+
+
+async def _answer(
+    request: Request,
+    operation: Operation,
+    limits: Limits,
+    headers: dict[bytes, bytes],
+    media_type: str,
+    held: list[bytes | bytearray],
+) -> Response:
+    """Validate, compute and answer the body that has arrived, the one item of ``held``."""
+    binary = operation.binary
     binary_in = media_type in npy.BINARY_MEDIA_TYPES
     binary_out = None if binary is None else answer_type(headers.get(b"accept"))
     fields = headers.get(_FIELDS_HEADER_KEY)
     body_pointer = headers.get(_BODY_HEADER_KEY)
     answer_headers = {} if binary is None else {"vary": "Accept"}
-    size = len(body)
-    held: list[bytes | bytearray] = [body]
-    del body  # only ``held`` keeps it: work() lets go of it once parsed
+    size = len(held[0])
 
     def work() -> Response:
         # Overflow in a result is caught and reported (422), not warned about.

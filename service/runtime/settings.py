@@ -10,7 +10,7 @@ from functools import lru_cache
 from typing import Annotated, Any, Literal
 from urllib.parse import urlsplit
 
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
 
@@ -87,6 +87,29 @@ class Settings(BaseSettings):
         "X-Forwarded-Proto are trusted for the client address in the access log "
         "(ROTATION_FORWARDED_ALLOW_IPS).",
     )
+    # Bodies (hostile load)
+    min_upload_rate: float = Field(
+        8192.0,
+        ge=0,
+        description="Bytes a second a request body must arrive at, on average since its "
+        "start, once the grace period is over (ROTATION_MIN_UPLOAD_RATE); slower is 408 and "
+        "the connection is closed. 0: no minimum (the body timeout still applies).",
+    )
+    upload_grace: float = Field(
+        10.0,
+        ge=0,
+        le=3600,
+        description="Seconds a request body may take before the minimum upload rate "
+        "applies (ROTATION_UPLOAD_GRACE), for slow starts and small bodies.",
+    )
+    max_inflight_bytes: int = Field(
+        256 * 1024 * 1024,
+        ge=1,
+        description="Request body bytes a worker may hold at once, counted as they arrive "
+        "and held until the request is answered (ROTATION_MAX_INFLIGHT_BYTES); a body "
+        "that would pass it is 503 with Retry-After, and the connection is closed. At "
+        "least ROTATION_MAX_BODY_BYTES.",
+    )
 
     @field_validator("cors_origins", mode="before")
     @classmethod
@@ -117,6 +140,16 @@ class Settings(BaseSettings):
                     "(no path, no trailing slash) or *"
                 )
         return origins
+
+    @model_validator(mode="after")
+    def _check_inflight(self) -> Settings:
+        # Below the body limit, a body within the limit could never be answered.
+        if self.max_inflight_bytes < self.max_body_bytes:
+            raise ValueError(
+                f"max_inflight_bytes ({self.max_inflight_bytes}) is below max_body_bytes "
+                f"({self.max_body_bytes}): a body within the limit could never be held"
+            )
+        return self
 
 
 @lru_cache

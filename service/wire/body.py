@@ -1,15 +1,20 @@
 """Reading a request: its media type, what its ``Accept`` asks for, and its body.
 
-The body is read as it streams in and refused (413) as soon as it passes the
-limit, so an oversized request cannot make the process balloon; a body that
-stops arriving is refused (408) after the idle timeout, so a client that
-declares more than it sends cannot hold its connection forever.
+The body is read as it streams in, into a buffer that grows with the bytes
+received (never with the size declared), and refused as soon as it passes the
+limit (413), arrives too slowly (408: a gap longer than the idle timeout, or an
+average rate below the minimum after a grace period), or would take the
+worker's request body bytes past their bound (503, :class:`HeldBytes`). So
+memory follows what clients send, and a client that declares more than it
+sends, or trickles, cannot hold its connection or its buffer forever.
 """
 
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 
 from starlette.requests import ClientDisconnect
 from starlette.types import Receive, Scope
@@ -78,78 +83,155 @@ def _too_large(limit: int) -> ProblemError:
     )
 
 
+#: Seconds a client refused for want of room is asked to wait: bodies in flight are
+#: held for as long as they take to arrive and be answered, a second or two at the limits.
+RETRY_AFTER = 2
+
+
+class HeldBytes:
+    """The request body bytes a worker holds now, bounded by ``limit``.
+
+    Held: every byte received of a body still being read, and the whole body of a
+    request still being handled, until its answer (:meth:`account` gives them back
+    whatever way the request ends). Bytes are counted as they arrive, not reserved at
+    the declared Content-Length: reserving would let a few connections that declare
+    the limit and send nothing fill the budget and turn everyone away, for as long
+    as the idle timeout lets them wait. Only the worker's event loop counts, so no
+    lock is needed.
+    """
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.now = 0
+
+    @contextmanager
+    def account(self) -> Iterator[BodyAccount]:
+        """One request's account; what it holds is given back when the block ends."""
+        account = BodyAccount(self)
+        try:
+            yield account
+        finally:
+            self.now -= account.held
+            account.held = 0
+
+
+class BodyAccount:
+    """What one request holds of its worker's :class:`HeldBytes`."""
+
+    def __init__(self, budget: HeldBytes) -> None:
+        self.budget = budget
+        self.held = 0
+
+    def take(self, count: int) -> None:
+        """Hold ``count`` more bytes, or 503 (closing the connection) past the limit."""
+        budget = self.budget
+        if budget.now + count > budget.limit:
+            raise ProblemError(
+                503,
+                f"the server holds as many request body bytes as it may ({budget.limit}); "
+                f"try again in {RETRY_AFTER} s",
+                headers={**CLOSE, "Retry-After": str(RETRY_AFTER)},
+            )
+        budget.now += count
+        self.held += count
+
+
+@dataclass(frozen=True)
+class Pace:
+    """How a body must keep arriving: no gap longer than ``idle_timeout`` seconds, and,
+    once ``grace`` seconds have passed, at least ``min_rate`` bytes a second on average
+    since it began (0: no minimum)."""
+
+    idle_timeout: float
+    min_rate: float = 0.0
+    grace: float = 0.0
+
+
 async def read_body(
-    receive: Receive, limit: int, declared: int | None, idle_timeout: float
+    receive: Receive, limit: int, declared: int | None, pace: Pace, account: BodyAccount
 ) -> bytes | bytearray:
-    """The request body, or 413 once more than ``limit`` bytes have arrived,
-    or 408 once ``idle_timeout`` seconds pass with no part of it arriving.
+    """The request body, or 413 once more than ``limit`` bytes have arrived, 408 once
+    it arrives slower than ``pace`` allows, 503 once ``account`` has no room for it.
 
     uvicorn has no timeout of its own for a request body: without one, a
     client that declares more than it sends holds its connection forever.
-    One timer covers the whole body and is pushed back each time a piece
-    arrives, so a slow upload that keeps moving is never cut off.
+    One timer covers the whole body and is moved on each time a piece
+    arrives: to the end of the idle timeout, or, sooner, to the moment the
+    average rate would fall below the minimum. So a slow upload that keeps
+    moving at the minimum rate is never cut off, and a client that sends a
+    byte now and then, each within the idle timeout, is.
     """
     if declared is not None and declared > limit:
         raise _too_large(limit)
     loop = asyncio.get_running_loop()
+    start = loop.time()
+    timer = _Timer(pace, start)
     try:
-        async with asyncio.timeout(idle_timeout) as deadline:
+        async with asyncio.timeout_at(timer.deadline(0, start)) as deadline:
 
-            def arrived() -> None:
-                deadline.reschedule(loop.time() + idle_timeout)
+            def arrived(received: int) -> None:
+                deadline.reschedule(timer.deadline(received, loop.time()))
 
-            return await _collect(receive, limit, declared, arrived)
+            return await _collect(receive, limit, arrived, account)
     except TimeoutError:
-        raise ProblemError(
-            408,
-            f"no part of the request body arrived for {idle_timeout:g} s; the connection is closed",
-            headers=CLOSE,
-        ) from None
+        if timer.rate_bound:
+            detail = (
+                f"the request body arrived slower than {pace.min_rate:g} bytes/s on average; "
+                "the connection is closed"
+            )
+        else:
+            detail = (
+                f"no part of the request body arrived for {pace.idle_timeout:g} s; "
+                "the connection is closed"
+            )
+        raise ProblemError(408, detail, headers=CLOSE) from None
+
+
+class _Timer:
+    """When a body being read is out of time (see :func:`read_body`)."""
+
+    def __init__(self, pace: Pace, start: float) -> None:
+        self.pace = pace
+        self.start = start
+        self.rate_bound = False  # whether the last deadline was the rate's
+
+    def deadline(self, received: int, now: float) -> float:
+        idle = now + self.pace.idle_timeout
+        if self.pace.min_rate <= 0:
+            return idle
+        # The average since the start falls below the minimum at received / min_rate.
+        rate = self.start + max(self.pace.grace, received / self.pace.min_rate)
+        self.rate_bound = rate < idle
+        return min(idle, rate)
 
 
 async def _collect(
-    receive: Receive, limit: int, declared: int | None, arrived: Callable[[], None]
+    receive: Receive, limit: int, arrived: Callable[[int], None], account: BodyAccount
 ) -> bytes | bytearray:
     """The body's pieces, as they come (see :func:`read_body`).
 
-    With a Content-Length the pieces are copied into one buffer of that size
-    as they come (no list of pieces joined at the end: one body in memory,
-    not two); without one (chunked), they are collected and joined.
+    The pieces are appended to one buffer, which grows with what has arrived
+    (never to the declared size before the bytes are there: a client that
+    declares the limit and sends one byte costs a byte). No list of pieces is
+    joined at the end, so the body is in memory once, not twice. A body that
+    arrives in one piece is that piece, not copied.
     """
     piece, more = await _next_piece(receive)
+    if len(piece) > limit:
+        raise _too_large(limit)
+    account.take(len(piece))
     if not more:
-        if len(piece) > limit:
-            raise _too_large(limit)
         return piece
-    if declared is not None:
-        buffer = bytearray(declared)
-        received = 0
-        while True:
-            end = received + len(piece)
-            if end > limit:
-                raise _too_large(limit)
-            if end > declared:  # more than declared: the server would not pass it on
-                buffer.extend(bytes(end - len(buffer)))
-            buffer[received:end] = piece
-            received = end
-            if not more:
-                break
-            arrived()
-            piece, more = await _next_piece(receive)
-        if received < len(buffer):
-            del buffer[received:]
-        return buffer
-    pieces: list[bytes] = []
-    received = 0
+    buffer = bytearray(piece)
     while True:
-        received += len(piece)
-        if received > limit:
-            raise _too_large(limit)
-        pieces.append(piece)
-        if not more:
-            return b"".join(pieces)
-        arrived()
+        arrived(len(buffer))
         piece, more = await _next_piece(receive)
+        if len(buffer) + len(piece) > limit:
+            raise _too_large(limit)
+        account.take(len(piece))
+        buffer += piece  # grown in place, by an eighth more than needed at most
+        if not more:
+            return buffer
 
 
 async def _next_piece(receive: Receive) -> tuple[bytes, bool]:

@@ -45,6 +45,9 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_GRACEFUL_TIMEOUT": "25",
         "ROTATION_KEEP_ALIVE_TIMEOUT": "75",
         "ROTATION_FORWARDED_ALLOW_IPS": "10.0.0.1,10.0.0.2",
+        "ROTATION_MIN_UPLOAD_RATE": "1000.5",
+        "ROTATION_UPLOAD_GRACE": "3",
+        "ROTATION_MAX_INFLIGHT_BYTES": "4096",
     }
     assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
     for name, value in environment.items():
@@ -65,6 +68,9 @@ def test_every_setting_comes_from_its_environment_variable(
         "graceful_timeout": 25,
         "keep_alive_timeout": 75,
         "forwarded_allow_ips": "10.0.0.1,10.0.0.2",
+        "min_upload_rate": 1000.5,
+        "upload_grace": 3.0,
+        "max_inflight_bytes": 4096,
     }
 
 
@@ -80,6 +86,8 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_CORS_ORIGINS", "app.example", "scheme://host[:port]"),
         ("ROTATION_GRACEFUL_TIMEOUT", "-1", "greater than or equal to 0"),
         ("ROTATION_BODY_TIMEOUT", "0", "greater than 0"),
+        ("ROTATION_MIN_UPLOAD_RATE", "-1", "greater than or equal to 0"),
+        ("ROTATION_MAX_INFLIGHT_BYTES", "1000", "below max_body_bytes"),
     ],
 )
 def test_a_bad_value_is_refused_with_its_name(
