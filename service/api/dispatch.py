@@ -48,10 +48,13 @@ class OperationDispatcher:
             return
         scope["route"] = operation
         request = Request(scope, receive)
-        try:
-            response = await handle(request, operation, self.limits)
-        except ProblemError as problem:
-            response = problem_response(problem)
-        except Exception as error:  # as the app's handler answers it: logged, 500 problem
-            response = unexpected_problem(request, error)
-        await response(scope, receive, send)
+        # The body's bytes are held until its answer is sent (the answer is made from
+        # them and is as big), however the request ends: given back on leaving the block.
+        with self.limits.held.account() as account:
+            try:
+                response = await handle(request, operation, self.limits, account)
+            except ProblemError as problem:
+                response = problem_response(problem)
+            except Exception as error:  # as the app's handler answers it: logged, 500 problem
+                response = unexpected_problem(request, error)
+            await response(scope, receive, send)

@@ -35,6 +35,7 @@ from starlette.responses import Response
 from ..wire import npy
 from ..wire.body import (
     JSON_MEDIA_TYPE,
+    BodyAccount,
     HeldBytes,
     Pace,
     answer_type,
@@ -108,29 +109,33 @@ class OperationRoute(APIRoute):
         return endpoint
 
 
-async def handle(request: Request, operation: Operation, limits: Limits) -> Response:
-    """Read, validate, compute and answer; large bodies off the event loop."""
+async def handle(
+    request: Request, operation: Operation, limits: Limits, account: BodyAccount
+) -> Response:
+    """Read, validate, compute and answer; large bodies off the event loop.
+
+    The body's bytes are held in ``account`` (see :class:`~service.wire.body.HeldBytes`),
+    which the caller closes once the answer is sent, however the request ends."""
     headers = headers_of(request.scope)
     media_type = media_type_of(headers.get(b"content-type"))
     binary = operation.binary
     accepted = [JSON_MEDIA_TYPE, *(npy.BINARY_MEDIA_TYPES if binary else ())]
     require_media_type(media_type, accepted)
     declared = headers.get(b"content-length")
-    with limits.held.account() as account:  # gives the body's bytes back however it ends
-        try:
-            body = await read_body(
-                request.receive,
-                limits.max_body_bytes,
-                int(declared) if declared and declared.isdigit() else None,
-                limits.pace,
-                account,
-            )
-        except ClientDisconnect:
-            # Nobody reads this answer; its status says what happened (logs, metrics).
-            raise ProblemError(CLIENT_CLOSED, "the client closed the connection mid-body") from None
-        held: list[bytes | bytearray] = [body]
-        del body  # only ``held`` keeps it: the work lets go of it once parsed
-        return await _answer(request, operation, limits, headers, media_type, held)
+    try:
+        body = await read_body(
+            request.receive,
+            limits.max_body_bytes,
+            int(declared) if declared and declared.isdigit() else None,
+            limits.pace,
+            account,
+        )
+    except ClientDisconnect:
+        # Nobody reads this answer; its status says what happened (logs, metrics).
+        raise ProblemError(CLIENT_CLOSED, "the client closed the connection mid-body") from None
+    held: list[bytes | bytearray] = [body]
+    del body  # only ``held`` keeps it: the work lets go of it once parsed
+    return await _answer(request, operation, limits, headers, media_type, held)
 
 
 async def _answer(
@@ -181,7 +186,10 @@ def _endpoint(operation: Operation) -> Callable[[Request], Any]:
     # Only the Request as a parameter: FastAPI reads the signature for the spec.
     async def endpoint(request: Request) -> Response:
         limits: Limits = request.app.state.limits
-        return await handle(request, operation, limits)
+        # Reached only past the dispatcher (service.api.dispatch), which serves the
+        # operations' paths itself; here the bytes are given back once the answer is made.
+        with limits.held.account() as account:
+            return await handle(request, operation, limits, account)
 
     return endpoint
 
