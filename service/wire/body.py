@@ -94,8 +94,10 @@ class HeldBytes:
     Held: every byte received of a body still being read, and the whole body of a
     request still being handled, until its answer is sent (the answer is made from
     the body, and in proportion to it); :meth:`account` gives them back whatever
-    way the request ends, answer, error or hang-up. Bytes are counted as they arrive, not reserved at
-    the declared Content-Length: reserving would let a few connections that declare
+    way the request ends, answer, error or hang-up.
+
+    Bytes are counted as they arrive, not reserved at the declared
+    Content-Length: reserving would let a few connections that declare
     the limit and send nothing fill the budget and turn everyone away, for as long
     as the idle timeout lets them wait. Only the worker's event loop counts, so no
     lock is needed.
