@@ -1,0 +1,290 @@
+"""Hostile request bodies against a live server: memory follows the bytes received.
+
+Each test starts ``python -m service`` and measures its worker processes from
+``/proc/<pid>/status`` (VmRSS now, VmHWM its peak). Slow (seconds each), bounded.
+"""
+
+from __future__ import annotations
+
+import json
+import select
+import socket
+import subprocess
+import threading
+import time
+from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import httpx
+import numpy as np
+import orjson
+import pytest
+
+from tests.live_server import STACKS, free_port, kill_process_group, start_service, wait_ready
+
+MiB = 1024 * 1024
+CONVERT = "/v1/rotations/convert"
+APPLY = "/v1/rotations/apply"
+QUARTER_TURN = b'{"rotation": {"type": "quaternion", "wxyz": [0.7071, 0, 0, 0.7071]}}'
+#: The documented defaults (docs/deployment.md, Memory per worker).
+MAX_INFLIGHT_BYTES = 256 * MiB
+PROCESSING_FACTOR = 4
+
+
+@dataclass
+class Server:
+    """A running ``python -m service``: its port, supervisor and the log lines so far."""
+
+    port: int
+    process: subprocess.Popen[str]
+    lines: list[str] = field(default_factory=list)
+
+    @property
+    def base(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    def workers(self) -> list[int]:
+        """The worker pids: the process itself with one worker, else its spawned children."""
+        pid = self.process.pid
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+        found = []
+        for child in children:
+            command = Path(f"/proc/{child}/cmdline").read_bytes()
+            if b"multiprocessing" in command and b"resource_tracker" not in command:
+                found.append(int(child))
+        return found or [pid]
+
+    def access_lines(self, since: int = 0) -> list[dict[str, object]]:
+        entries = []
+        for line in self.lines[since:]:
+            try:
+                entry = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(entry, dict) and "status" in entry:
+                entries.append(entry)
+        return entries
+
+
+def memory(pid: int) -> tuple[int, int]:
+    """(VmRSS, VmHWM) of a process, in bytes."""
+    values = {}
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        name, _, rest = line.partition(":")
+        if name in ("VmRSS", "VmHWM"):
+            values[name] = int(rest.split()[0]) * 1024
+    return values["VmRSS"], values["VmHWM"]
+
+
+@contextmanager
+def serving(stack: str = "httptools", workers: int = 1, **settings: str) -> Iterator[Server]:
+    """``python -m service`` with ``settings`` (ROTATION_ names), its log read as it comes."""
+    port = free_port()
+    env = {"ROTATION_ACCESS_LOG": "true", "ROTATION_LOG_LEVEL": "info", **settings}
+    process = start_service(port, workers, stack, env)
+    server = Server(port, process)
+
+    def drain() -> None:  # a pipe nobody reads fills up and stalls the server
+        assert process.stdout is not None
+        for line in process.stdout:
+            server.lines.append(line)
+
+    reader = threading.Thread(target=drain, daemon=True)
+    reader.start()
+    try:
+        wait_ready(server.base, process)
+        time.sleep(0.5 if workers == 1 else 1.5)  # every worker past its self-test
+        yield server
+    finally:
+        kill_process_group(process)
+        reader.join(timeout=10)
+
+
+def head(path: str, length: int, extra: bytes = b"") -> bytes:
+    return (
+        b"POST %s HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\n"
+        b"Content-Length: %d\r\n%s\r\n" % (path.encode(), length, extra)
+    )
+
+
+def answer_of(sock: socket.socket, timeout: float = 10.0) -> bytes:
+    """Everything the server sends until it closes the connection."""
+    sock.settimeout(timeout)
+    answer = bytearray()  # appended in place: a 61 MB answer is not copied per piece
+    with suppress(ConnectionResetError):
+        while chunk := sock.recv(1024 * 1024):
+            answer += chunk
+    return bytes(answer)
+
+
+def post(server: Server, body: bytes) -> httpx.Response:
+    headers = {"content-type": "application/json"}
+    return httpx.post(f"{server.base}{CONVERT}", content=body, headers=headers, timeout=10)
+
+
+def padded(body: bytes, size: int) -> bytes:
+    """``body`` followed by spaces up to ``size`` bytes: still the same JSON."""
+    return body + b" " * (size - len(body))
+
+
+@pytest.mark.parametrize("stack", sorted(STACKS))
+def test_twenty_declared_64_mib_bodies_of_one_byte_cost_kilobytes(stack: str) -> None:
+    with serving(stack) as server:
+        (worker,) = server.workers()
+        before, _ = memory(worker)
+        sockets = [socket.create_connection(("127.0.0.1", server.port)) for _ in range(20)]
+        try:
+            for sock in sockets:
+                sock.sendall(head(CONVERT, 64 * MiB) + b"{")
+            time.sleep(1.0)  # each has been read, its one byte in a buffer
+            during, peak = memory(worker)
+            grown = during - before
+            print(
+                f"\n{stack}: 20 x 64 MiB declared, 1 byte sent: RSS {before / MiB:.1f} -> "
+                f"{during / MiB:.1f} MiB (+{grown / MiB:.1f}), HWM {peak / MiB:.1f} MiB"
+            )
+            assert grown < 100 * 1000 * 1000
+            assert httpx.get(f"{server.base}/health", timeout=5).status_code == 200
+        finally:
+            for sock in sockets:
+                sock.close()
+
+
+@pytest.mark.parametrize("stack", sorted(STACKS))
+def test_a_trickling_client_is_cut_off_by_the_minimum_rate(stack: str) -> None:
+    # A byte every 0.5 s: each well within the 5 s body timeout, but 2 bytes/s on
+    # average, below the minimum of 1000 once the grace of 2 s is over.
+    settings = {
+        "ROTATION_BODY_TIMEOUT": "5",
+        "ROTATION_MIN_UPLOAD_RATE": "1000",
+        "ROTATION_UPLOAD_GRACE": "2",
+    }
+    with serving(stack, **settings) as server:
+        sock = socket.create_connection(("127.0.0.1", server.port))
+        with sock:
+            start = time.monotonic()
+            sock.sendall(head(CONVERT, 1000))
+            answered = b""
+            while time.monotonic() - start < 15 and not answered:
+                try:
+                    sock.sendall(b" ")
+                except (BrokenPipeError, ConnectionResetError):
+                    break
+                readable, _, _ = select.select([sock], [], [], 0.5)
+                if readable:
+                    answered = answer_of(sock)
+            took = time.monotonic() - start
+            answered = answered or answer_of(sock)
+        print(f"\n{stack}: trickle of 2 bytes/s cut off after {took:.2f} s")
+        status_line, _, rest = answered.partition(b"\r\n")
+        assert status_line.startswith(b"HTTP/1.1 408 "), answered[:300]
+        headers, _, body = rest.partition(b"\r\n\r\n")
+        assert b"connection: close" in headers.lower()
+        assert b"content-type: application/problem+json" in headers.lower()
+        assert "slower than 1000 bytes/s" in json.loads(body)["detail"]
+        assert 1.9 < took < 4.0  # at the end of the grace, long before a byte is 5 s late
+        assert post(server, QUARTER_TURN).status_code == 200
+
+
+@pytest.mark.parametrize("stack", sorted(STACKS))
+def test_past_the_bytes_held_is_503_with_retry_after_and_small_calls_still_served(
+    stack: str,
+) -> None:
+    settings = {"ROTATION_MAX_BODY_BYTES": str(MiB), "ROTATION_MAX_INFLIGHT_BYTES": str(2 * MiB)}
+    with serving(stack, **settings) as server:
+        whole = padded(QUARTER_TURN, MiB)
+        holders = [socket.create_connection(("127.0.0.1", server.port)) for _ in range(2)]
+        for holder in holders:  # two bodies 900 kB into 1 MiB each: 1.8 MB of 2 MiB held
+            holder.sendall(head(CONVERT, MiB, b"Connection: close\r\n") + whole[:900_000])
+        time.sleep(0.5)
+        third = padded(QUARTER_TURN, 300_000)
+        with socket.create_connection(("127.0.0.1", server.port)) as refused:
+            refused.sendall(head(CONVERT, len(third)) + third)
+            answer = answer_of(refused)
+        status_line, _, rest = answer.partition(b"\r\n")
+        assert status_line.startswith(b"HTTP/1.1 503 "), answer[:300]
+        headers, _, body = rest.partition(b"\r\n\r\n")
+        assert b"retry-after: 2" in headers.lower()
+        assert b"connection: close" in headers.lower()
+        assert b"content-type: application/problem+json" in headers.lower()
+        assert json.loads(body)["status"] == 503
+        # A small call fits beside the two: served.
+        assert post(server, QUARTER_TURN).status_code == 200
+        for holder in holders:  # the two finish and are answered
+            with holder:
+                holder.sendall(whole[900_000:])
+                assert answer_of(holder).startswith(b"HTTP/1.1 200 ")
+        # Their bytes are given back: the body refused before now fits.
+        assert post(server, third).status_code == 200
+
+
+@pytest.mark.parametrize("stack", sorted(STACKS))
+def test_a_client_that_hangs_up_mid_body_is_logged_and_counted_as_499(stack: str) -> None:
+    with serving(stack) as server:
+        time.sleep(0.5)
+        seen = len(server.lines)  # the startup self-test's line is not the client's
+        with socket.create_connection(("127.0.0.1", server.port)) as sock:
+            sock.sendall(head(CONVERT, 1000) + QUARTER_TURN[:20])
+            time.sleep(0.3)
+        time.sleep(0.5)
+        metrics = httpx.get(f"{server.base}/metrics", timeout=5).text
+        time.sleep(0.5)  # the access lines are written in the background
+        statuses = [
+            entry["status"] for entry in server.access_lines(seen) if entry.get("path") == CONVERT
+        ]
+        assert statuses == [499]
+        assert f'rotation_requests_total{{route="{CONVERT}",status="499"}} 1.0' in metrics
+        assert 'rotation_rejections_total{reason="client_closed"} 1.0' in metrics
+        assert 'status="500"' not in metrics
+
+
+def _apply_body(count: int) -> bytes:
+    vectors = np.random.default_rng(13).normal(size=(count, 3))
+    document = {
+        "rotation": {"type": "quaternion", "wxyz": [0.7071, 0, 0, 0.7071]},
+        "vectors": vectors,
+    }
+    return orjson.dumps(document, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
+def test_fifty_61_mb_bodies_on_two_workers_stay_under_the_documented_bound() -> None:
+    # httptools only: the production stack; h11 would read 3 GB in pure Python.
+    body = _apply_body(1_000_000)
+    assert 55_000_000 < len(body) <= 64 * MiB
+    with serving("httptools", workers=2) as server:
+        workers = server.workers()
+        assert len(workers) == 2
+        at_rest = {pid: memory(pid)[0] for pid in workers}
+        outcomes: list[str] = []
+
+        def send() -> None:
+            with socket.create_connection(("127.0.0.1", server.port)) as sock:
+                # Refused mid-body, the send fails; the answer, if it came first, is read.
+                with suppress(BrokenPipeError, ConnectionResetError):
+                    sock.sendall(head(APPLY, len(body), b"Connection: close\r\n") + body)
+                answer = answer_of(sock, timeout=60)
+            outcomes.append(answer[9:12].decode() if answer else "reset")
+
+        start = time.monotonic()
+        threads = [threading.Thread(target=send) for _ in range(50)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join(timeout=120)
+        took = time.monotonic() - start
+        peaks = {pid: memory(pid)[1] for pid in workers}
+    bound = PROCESSING_FACTOR * MAX_INFLIGHT_BYTES
+    grown = {pid: peaks[pid] - at_rest[pid] for pid in workers}
+    print(
+        f"\n50 x {len(body) / 1e6:.0f} MB in {took:.1f} s: {dict(Counter(outcomes))}; peak "
+        f"growth per worker {[round(g / MiB) for g in grown.values()]} MiB, "
+        f"bound {bound // MiB} MiB"
+    )
+    assert len(outcomes) == 50
+    assert set(outcomes) <= {"200", "503", "reset"}
+    assert outcomes.count("200") >= 2  # served, while the bound turned the rest away
+    assert outcomes.count("200") < 50
+    assert all(growth < bound for growth in grown.values())
