@@ -29,7 +29,8 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     },
     408: {
         "description": "The body stopped arriving: no byte of it for ROTATION_BODY_TIMEOUT "
-        "seconds (the connection is then closed).",
+        "seconds, or slower than ROTATION_MIN_UPLOAD_RATE bytes/s on average after "
+        "ROTATION_UPLOAD_GRACE seconds (the connection is then closed).",
         "content": _PROBLEM_CONTENT,
     },
     413: {
@@ -42,6 +43,14 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     },
     422: {
         "description": "Invalid values; errors[] points at each one.",
+        "content": _PROBLEM_CONTENT,
+    },
+    503: {
+        "description": "The worker holds ROTATION_MAX_INFLIGHT_BYTES of request bodies already; "
+        "try again after Retry-After seconds (the connection is then closed).",
+        "headers": {
+            "Retry-After": {"description": "Seconds to wait.", "schema": {"type": "integer"}}
+        },
         "content": _PROBLEM_CONTENT,
     },
 }

@@ -6,6 +6,7 @@ Each test starts ``python -m service`` and measures its worker processes from
 
 from __future__ import annotations
 
+import io
 import json
 import select
 import socket
@@ -20,7 +21,6 @@ from pathlib import Path
 
 import httpx
 import numpy as np
-import orjson
 import pytest
 
 from tests.live_server import STACKS, free_port, kill_process_group, start_service, wait_ready
@@ -241,20 +241,27 @@ def test_a_client_that_hangs_up_mid_body_is_logged_and_counted_as_499(stack: str
         assert 'status="500"' not in metrics
 
 
-def _apply_body(count: int) -> bytes:
+def _npy_apply(count: int) -> tuple[bytes, bytes]:
+    """The head and ``.npy`` body of an apply of ``count`` vectors, its answer as ``.npy``."""
     vectors = np.random.default_rng(13).normal(size=(count, 3))
-    document = {
-        "rotation": {"type": "quaternion", "wxyz": [0.7071, 0, 0, 0.7071]},
-        "vectors": vectors,
-    }
-    return orjson.dumps(document, option=orjson.OPT_SERIALIZE_NUMPY)
+    buffer = io.BytesIO()
+    np.save(buffer, vectors)
+    body = buffer.getvalue()
+    fields = b'{"rotation": {"type": "quaternion", "wxyz": [0.7071, 0, 0, 0.7071]}}'
+    head = (
+        b"POST %s HTTP/1.1\r\nHost: test\r\nContent-Type: application/x-npy\r\n"
+        b"Accept: application/x-npy\r\nRotation-Request: %s\r\nConnection: close\r\n"
+        b"Content-Length: %d\r\n\r\n" % (APPLY.encode(), fields, len(body))
+    )
+    return head, body
 
 
 def test_fifty_61_mb_bodies_on_two_workers_stay_under_the_documented_bound() -> None:
-    # httptools only: the production stack; h11 would read 3 GB in pure Python.
-    body = _apply_body(1_000_000)
-    assert 55_000_000 < len(body) <= 64 * MiB
-    with serving("httptools", workers=2) as server:
+    # .npy in and out, so that the seconds go to the bodies, not to JSON; on httptools
+    # only, the production stack (h11 would parse 3 GB in pure Python).
+    request_head, body = _npy_apply(2_540_000)
+    assert 60_000_000 < len(body) <= 64 * MiB
+    with serving("httptools", workers=2, ROTATION_MAX_BATCH="3000000") as server:
         workers = server.workers()
         assert len(workers) == 2
         at_rest = {pid: memory(pid)[0] for pid in workers}
@@ -264,7 +271,7 @@ def test_fifty_61_mb_bodies_on_two_workers_stay_under_the_documented_bound() -> 
             with socket.create_connection(("127.0.0.1", server.port)) as sock:
                 # Refused mid-body, the send fails; the answer, if it came first, is read.
                 with suppress(BrokenPipeError, ConnectionResetError):
-                    sock.sendall(head(APPLY, len(body), b"Connection: close\r\n") + body)
+                    sock.sendall(request_head + body)
                 answer = answer_of(sock, timeout=60)
             outcomes.append(answer[9:12].decode() if answer else "reset")
 
