@@ -111,12 +111,14 @@ def head(path: str, length: int, extra: bytes = b"") -> bytes:
 
 
 def answer_of(sock: socket.socket, timeout: float = 10.0) -> bytes:
-    """Everything the server sends until it closes the connection."""
+    """What the server sends until it closes the connection (its first MiB: the head and
+    any problem; the rest of a large answer is read and let go)."""
     sock.settimeout(timeout)
-    answer = bytearray()  # appended in place: a 61 MB answer is not copied per piece
+    answer = bytearray()
     with suppress(ConnectionResetError):
         while chunk := sock.recv(1024 * 1024):
-            answer += chunk
+            if len(answer) < MiB:
+                answer += chunk
     return bytes(answer)
 
 
@@ -271,7 +273,8 @@ def test_fifty_61_mb_bodies_on_two_workers_stay_under_the_documented_bound() -> 
             with socket.create_connection(("127.0.0.1", server.port)) as sock:
                 # Refused mid-body, the send fails; the answer, if it came first, is read.
                 with suppress(BrokenPipeError, ConnectionResetError):
-                    sock.sendall(request_head + body)
+                    sock.sendall(request_head)
+                    sock.sendall(body)  # the one body, not a copy per thread
                 answer = answer_of(sock, timeout=60)
             outcomes.append(answer[9:12].decode() if answer else "reset")
 
