@@ -12,8 +12,7 @@ sends, or trickles, cannot hold its connection or its buffer forever.
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from starlette.requests import ClientDisconnect
@@ -107,15 +106,10 @@ class HeldBytes:
         self.limit = limit
         self.now = 0
 
-    @contextmanager
-    def account(self) -> Iterator[BodyAccount]:
-        """One request's account; what it holds is given back when the block ends."""
-        account = BodyAccount(self)
-        try:
-            yield account
-        finally:
-            self.now -= account.held
-            account.held = 0
+    def account(self) -> BodyAccount:
+        """One request's account, a context manager: what it holds is given back when
+        the block ends (a class, not a generator: it is on every call's path)."""
+        return BodyAccount(self)
 
 
 class BodyAccount:
@@ -123,6 +117,13 @@ class BodyAccount:
 
     def __init__(self, budget: HeldBytes) -> None:
         self.budget = budget
+        self.held = 0
+
+    def __enter__(self) -> BodyAccount:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.budget.now -= self.held
         self.held = 0
 
     def take(self, count: int) -> None:
