@@ -97,7 +97,7 @@ class Settings(BaseSettings):
     )
     upload_grace: float = Field(
         10.0,
-        ge=0,
+        gt=0,  # at 0 a body would be late before its first byte could arrive
         le=3600,
         description="Seconds a request body may take before the minimum upload rate "
         "applies (ROTATION_UPLOAD_GRACE), for slow starts and small bodies.",

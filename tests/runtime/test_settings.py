@@ -87,6 +87,7 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_GRACEFUL_TIMEOUT", "-1", "greater than or equal to 0"),
         ("ROTATION_BODY_TIMEOUT", "0", "greater than 0"),
         ("ROTATION_MIN_UPLOAD_RATE", "-1", "greater than or equal to 0"),
+        ("ROTATION_UPLOAD_GRACE", "0", "greater than 0"),
         ("ROTATION_MAX_INFLIGHT_BYTES", "1000", "below max_body_bytes"),
     ],
 )
