@@ -46,6 +46,9 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_KEEP_ALIVE_TIMEOUT": "75",
         "ROTATION_FORWARDED_ALLOW_IPS": "10.0.0.1,10.0.0.2",
         "ROTATION_LAME_DUCK": "3",
+        "ROTATION_MIN_UPLOAD_RATE": "1000.5",
+        "ROTATION_UPLOAD_GRACE": "3",
+        "ROTATION_MAX_INFLIGHT_BYTES": "4096",
     }
     assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
     for name, value in environment.items():
@@ -67,6 +70,9 @@ def test_every_setting_comes_from_its_environment_variable(
         "keep_alive_timeout": 75,
         "forwarded_allow_ips": "10.0.0.1,10.0.0.2",
         "lame_duck": 3,
+        "min_upload_rate": 1000.5,
+        "upload_grace": 3.0,
+        "max_inflight_bytes": 4096,
     }
 
 
@@ -84,6 +90,9 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_BODY_TIMEOUT", "0", "greater than 0"),
         ("ROTATION_LAME_DUCK", "-1", "greater than or equal to 0"),
         ("ROTATION_LAME_DUCK", "61", "less than or equal to 60"),
+        ("ROTATION_MIN_UPLOAD_RATE", "-1", "greater than or equal to 0"),
+        ("ROTATION_UPLOAD_GRACE", "0", "greater than 0"),
+        ("ROTATION_MAX_INFLIGHT_BYTES", "1000", "below max_body_bytes"),
     ],
 )
 def test_a_bad_value_is_refused_with_its_name(
