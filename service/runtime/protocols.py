@@ -14,22 +14,203 @@ head are skipped: the request and its cycle already exist), followed by the
 rest, so the body reaches the app and later requests on the connection are
 parsed as usual. (llhttp also ends an upgrade request at its head, as if it
 had no body; that end is ignored, the replayed request's own end counts.)
+
+Both protocols (:class:`HttpToolsProtocol`, :class:`H11Protocol`) also hold a
+worker's connections within limits uvicorn lacks (docs/deployment.md,
+"Connection limits"):
+
+- **Request head timeout** (``ROTATION_HEADER_TIMEOUT``): a request head must
+  be complete within that many seconds, counted from the connection's start for
+  its first request and from the first byte of each later one, however slowly
+  the bytes come. Otherwise the connection is closed, with a 408 if part of
+  the head had come. uvicorn's only timer is the keep-alive one, which stops
+  at the first byte of a request, so a head that never ends held its connection
+  for ever.
+- **Connection cap** (``ROTATION_MAX_CONNECTIONS``): a connection past the cap
+  is answered 503 at once, unread, and closed. uvicorn's ``limit_concurrency``
+  is not used: it counts connections and tasks together, lets the connection
+  at the limit itself be refused, answers only once a whole request head has
+  come (a stalled head is never refused) and keeps refused connections open.
+- **Requests per connection** (``ROTATION_CONNECTION_MAX_REQUESTS``): the last
+  one allowed is answered with ``Connection: close``, through the deadline
+  uvicorn keeps for ``limit_connection_max_age`` (``ROTATION_CONNECTION_MAX_AGE``),
+  so that keep-alive clients reconnect now and then and spread over the
+  workers again after one is replaced.
 """
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import logging
+import math
+from functools import lru_cache
+from typing import Any
 
+import h11
 import httptools
+from uvicorn.protocols.http.h11_impl import H11Protocol as UvicornH11
 from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol as UvicornHttpTools
+from uvicorn.server import ServerState
+
+from .settings import get_settings
+from .throttle import ThrottledLog
+
+logger = logging.getLogger("service.connections")
 
 
-class HttpToolsProtocol(UvicornHttpTools):
-    """uvicorn's httptools protocol that answers a declined Upgrade as HTTP/1.1."""
+def _plain_answer(status: bytes, text: bytes) -> bytes:
+    """A whole response that closes the connection, written before any request is read."""
+    return b"".join(
+        [
+            b"HTTP/1.1 ",
+            status,
+            b"\r\ncontent-type: text/plain; charset=utf-8\r\ncontent-length: ",
+            str(len(text)).encode(),
+            b"\r\nconnection: close\r\n\r\n",
+            text,
+        ]
+    )
+
+
+TOO_MANY_CONNECTIONS = _plain_answer(b"503 Service Unavailable", b"Too many connections.")
+HEAD_TIMEOUT = _plain_answer(b"408 Request Timeout", b"The request head took too long.")
+
+
+class Limits:
+    """A worker's connection limits, from its settings, and their throttled log lines."""
+
+    def __init__(self, header_timeout: float, max_connections: int, max_requests: int) -> None:
+        self.header_timeout = header_timeout
+        self.max_connections = max_connections
+        self.max_requests = max_requests
+        self.refusals = ThrottledLog(logger)
+        self.timeouts = ThrottledLog(logger)
+
+
+@lru_cache
+def worker_limits() -> Limits:
+    settings = get_settings()
+    return Limits(
+        settings.header_timeout, settings.max_connections, settings.connection_max_requests
+    )
+
+
+class _Limited:
+    """What both protocols add to uvicorn's; the attributes named here are uvicorn's."""
+
+    transport: asyncio.Transport
+    loop: asyncio.AbstractEventLoop
+    server_state: ServerState
+    deadline: float
+    limits: Limits
+    refused = False
+    served = 0
+    head_timer: asyncio.TimerHandle | None = None
+
+    def refuse_over_cap(self, transport: asyncio.Transport) -> bool:
+        """Whether the connection is past the cap: if so, it is answered 503 and closed."""
+        # The open connections of this worker, not counting this one (uvicorn adds it later).
+        open_now = len(self.server_state.connections)
+        if open_now < self.limits.max_connections:
+            return False
+        self.refused = True
+        self.transport = transport
+        self.limits.refusals.log(
+            logging.WARNING,
+            "refused a connection: %d open, ROTATION_MAX_CONNECTIONS is %d",
+            open_now,
+            self.limits.max_connections,
+        )
+        transport.write(TOO_MANY_CONNECTIONS)
+        transport.close()
+        return True
+
+    def start_head_timer(self) -> None:
+        """From now, the head being received has ROTATION_HEADER_TIMEOUT seconds."""
+        if self.head_timer is None:
+            self.head_timer = self.loop.call_later(self.limits.header_timeout, self.head_timed_out)
+
+    def stop_head_timer(self) -> None:
+        if self.head_timer is not None:
+            self.head_timer.cancel()
+            self.head_timer = None
+
+    def count_request(self) -> None:
+        """Once the next request is the last allowed, it is answered with Connection: close."""
+        if self.served >= self.limits.max_requests - 1:
+            # uvicorn ends keep-alive for a request whose head completes past the deadline.
+            self.deadline = -math.inf
+
+    def head_timed_out(self) -> None:
+        self.head_timer = None
+        if self.transport.is_closing():
+            return
+        if self.response_under_way():
+            # A pipelined head began during a response: no more after that response.
+            self.end_after_response()
+            return
+        self.limits.timeouts.log(
+            logging.INFO,
+            "closed a connection whose request head was not complete within %g s "
+            "(ROTATION_HEADER_TIMEOUT)",
+            self.limits.header_timeout,
+        )
+        if self.head_begun():
+            self.transport.write(HEAD_TIMEOUT)
+        self.transport.close()
+
+    # Told apart by each protocol.
+    def response_under_way(self) -> bool:
+        raise NotImplementedError
+
+    def end_after_response(self) -> None:
+        raise NotImplementedError
+
+    def head_begun(self) -> bool:
+        raise NotImplementedError
+
+
+class HttpToolsProtocol(_Limited, UvicornHttpTools):
+    """uvicorn's httptools protocol that answers a declined Upgrade as HTTP/1.1, within
+    the connection limits."""
 
     _replaying_head = False
+    _head_begun = False
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.limits = worker_limits()
+
+    def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
+        if self.refuse_over_cap(transport):
+            return
+        super().connection_made(transport)
+        self.count_request()
+        self.start_head_timer()
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.stop_head_timer()
+        if not self.refused:
+            super().connection_lost(exc)
+
+    def on_response_complete(self) -> None:
+        super().on_response_complete()
+        self.served += 1
+        self.count_request()
+
+    def response_under_way(self) -> bool:
+        return self.cycle is not None and not self.cycle.response_complete
+
+    def end_after_response(self) -> None:
+        self.cycle.keep_alive = False
+
+    def head_begun(self) -> bool:
+        return self._head_begun
 
     def data_received(self, data: bytes) -> None:
+        if self.refused:
+            return  # answered already; the rest is not read
         # uvicorn's own, but for what follows a declined upgrade.
         self._unset_keepalive_if_required()
         try:
@@ -75,6 +256,9 @@ class HttpToolsProtocol(UvicornHttpTools):
     def on_message_begin(self) -> None:
         if not self._replaying_head:
             super().on_message_begin()
+            # llhttp begins a message at its first byte: a later request's head starts here.
+            self._head_begun = True
+            self.start_head_timer()
 
     def on_url(self, url: bytes) -> None:
         if not self._replaying_head:
@@ -88,6 +272,8 @@ class HttpToolsProtocol(UvicornHttpTools):
         if self._replaying_head:
             self._replaying_head = False
             return
+        self._head_begun = False
+        self.stop_head_timer()
         super().on_headers_complete()
 
     def on_message_complete(self) -> None:
@@ -96,6 +282,56 @@ class HttpToolsProtocol(UvicornHttpTools):
         if self.parser.should_upgrade() and not self._should_upgrade():
             return
         super().on_message_complete()
+
+
+class H11Protocol(_Limited, UvicornH11):
+    """uvicorn's h11 protocol, within the connection limits."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.limits = worker_limits()
+
+    def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
+        if self.refuse_over_cap(transport):
+            return
+        super().connection_made(transport)
+        self.count_request()
+        self.start_head_timer()
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.stop_head_timer()
+        if not self.refused:
+            super().connection_lost(exc)
+
+    def data_received(self, data: bytes) -> None:
+        if self.refused:
+            return  # answered already; the rest is not read
+        super().data_received(data)
+        self.watch_head()
+
+    def on_response_complete(self) -> None:
+        super().on_response_complete()
+        self.served += 1
+        self.count_request()
+        # A pipelined head, held by h11 during the response, is read from now.
+        self.watch_head()
+
+    def watch_head(self) -> None:
+        """h11 has no callback for a head's first byte: after each read, a head is being
+        received while h11 waits for a request and holds bytes of one."""
+        if self.conn.their_state is not h11.IDLE:
+            self.stop_head_timer()
+        elif self.head_begun():
+            self.start_head_timer()
+
+    def response_under_way(self) -> bool:
+        return self.cycle is not None and not self.cycle.response_complete
+
+    def end_after_response(self) -> None:
+        self.cycle.keep_alive = False
+
+    def head_begun(self) -> bool:
+        return bool(self.conn.trailing_data[0])
 
 
 def _offset_of(upgrade: Exception) -> int:

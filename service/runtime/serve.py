@@ -34,7 +34,12 @@ from .settings import Settings, get_settings
 
 APP = "service.app:app"
 #: The HTTP protocol classes behind ROTATION_HTTP.
-PROTOCOLS = {"httptools": "service.runtime.protocols:HttpToolsProtocol", "h11": "h11"}
+PROTOCOLS = {
+    "httptools": "service.runtime.protocols:HttpToolsProtocol",
+    "h11": "service.runtime.protocols:H11Protocol",
+}
+#: The event loops behind ROTATION_LOOP (asyncio's mended at the file limit: .loops).
+LOOPS = {"uvloop": "uvloop", "asyncio": "service.runtime.loops:asyncio_loop_factory"}
 
 
 def uvicorn_options(settings: Settings) -> dict[str, Any]:
@@ -43,12 +48,13 @@ def uvicorn_options(settings: Settings) -> dict[str, Any]:
         "port": settings.port,
         "workers": settings.workers,
         "http": PROTOCOLS[settings.http],
-        "loop": settings.loop,
+        "loop": LOOPS[settings.loop],
         "log_level": settings.log_level,
         "log_config": uvicorn_log_config(settings.log_level),
         "access_log": False,
         "timeout_graceful_shutdown": settings.graceful_timeout,
         "timeout_keep_alive": settings.keep_alive_timeout,
+        "limit_connection_max_age": settings.connection_max_age,
         "forwarded_allow_ips": settings.forwarded_allow_ips,
     }
 

@@ -87,6 +87,34 @@ class Settings(BaseSettings):
         "X-Forwarded-Proto are trusted for the client address in the access log "
         "(ROTATION_FORWARDED_ALLOW_IPS).",
     )
+    # Connections (hostile load)
+    header_timeout: float = Field(
+        10.0,
+        gt=0,
+        le=3600,
+        description="Seconds a request head may take to arrive whole, from the connection's "
+        "start or from a later request's first byte (ROTATION_HEADER_TIMEOUT); then the "
+        "connection is closed (with a 408 if part of the head came).",
+    )
+    max_connections: int = Field(
+        1000,
+        ge=1,
+        description="Open connections per worker (ROTATION_MAX_CONNECTIONS); one more is "
+        "answered 503 at once, unread, and closed. Keep it below the file limit (ulimit -n).",
+    )
+    connection_max_age: int = Field(
+        60,
+        ge=1,
+        description="Seconds after which a keep-alive connection's next answer says "
+        "Connection: close, 0 to 10 % early (ROTATION_CONNECTION_MAX_AGE), so clients "
+        "reconnect and spread over the workers again.",
+    )
+    connection_max_requests: int = Field(
+        1000,
+        ge=1,
+        description="Requests per keep-alive connection; the last is answered with "
+        "Connection: close (ROTATION_CONNECTION_MAX_REQUESTS).",
+    )
 
     @field_validator("cors_origins", mode="before")
     @classmethod

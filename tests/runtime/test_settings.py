@@ -45,6 +45,10 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_GRACEFUL_TIMEOUT": "25",
         "ROTATION_KEEP_ALIVE_TIMEOUT": "75",
         "ROTATION_FORWARDED_ALLOW_IPS": "10.0.0.1,10.0.0.2",
+        "ROTATION_HEADER_TIMEOUT": "1.5",
+        "ROTATION_MAX_CONNECTIONS": "64",
+        "ROTATION_CONNECTION_MAX_AGE": "30",
+        "ROTATION_CONNECTION_MAX_REQUESTS": "100",
     }
     assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
     for name, value in environment.items():
@@ -65,6 +69,10 @@ def test_every_setting_comes_from_its_environment_variable(
         "graceful_timeout": 25,
         "keep_alive_timeout": 75,
         "forwarded_allow_ips": "10.0.0.1,10.0.0.2",
+        "header_timeout": 1.5,
+        "max_connections": 64,
+        "connection_max_age": 30,
+        "connection_max_requests": 100,
     }
 
 
@@ -80,6 +88,9 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_CORS_ORIGINS", "app.example", "scheme://host[:port]"),
         ("ROTATION_GRACEFUL_TIMEOUT", "-1", "greater than or equal to 0"),
         ("ROTATION_BODY_TIMEOUT", "0", "greater than 0"),
+        ("ROTATION_HEADER_TIMEOUT", "0", "greater than 0"),
+        ("ROTATION_MAX_CONNECTIONS", "0", "greater than or equal to 1"),
+        ("ROTATION_CONNECTION_MAX_REQUESTS", "0", "greater than or equal to 1"),
     ],
 )
 def test_a_bad_value_is_refused_with_its_name(
