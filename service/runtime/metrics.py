@@ -34,6 +34,7 @@ from __future__ import annotations
 import bisect
 import collections
 import functools
+import logging
 import math
 import os
 import threading
@@ -55,6 +56,8 @@ from starlette.requests import Request
 from starlette.responses import Response
 from starlette.routing import BaseRoute, Mount, Route
 from starlette.types import Scope
+
+from .throttle import ThrottledLog
 
 MULTIPROCESS_DIRECTORY = "PROMETHEUS_MULTIPROC_DIR"
 #: The status the service records for a client that hung up before its answer (nginx's).
@@ -163,9 +166,16 @@ class _Tally:
             self.thread.start()
 
     def _run(self) -> None:
+        failures = ThrottledLog(logging.getLogger("service.metrics"))
         while True:
             time.sleep(self.INTERVAL)
-            self.flush()
+            try:
+                self.flush()
+            except OSError as error:
+                # At the file limit, a new label's memory-mapped file cannot be opened:
+                # that tally is lost, but the thread lives on (it used to die, and the
+                # worker's metrics with it, after one traceback on stderr).
+                failures.log(logging.WARNING, "metrics not written: %s", error)
 
     def flush(self) -> None:
         with self.lock:

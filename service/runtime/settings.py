@@ -110,7 +110,7 @@ class Settings(BaseSettings):
         "reconnect and spread over the workers again.",
     )
     connection_max_requests: int = Field(
-        1000,
+        100,
         ge=1,
         description="Requests per keep-alive connection; the last is answered with "
         "Connection: close (ROTATION_CONNECTION_MAX_REQUESTS).",
