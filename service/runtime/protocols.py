@@ -107,6 +107,7 @@ class _Limited:
     refused = False
     served = 0
     head_timer: asyncio.TimerHandle | None = None
+    head_started: float | None = None  # loop time the head being received began at
 
     def refuse_over_cap(self, transport: asyncio.Transport) -> bool:
         """Whether the connection is past the cap: if so, it is answered 503 and closed."""
@@ -126,10 +127,22 @@ class _Limited:
         transport.close()
         return True
 
-    def start_head_timer(self) -> None:
-        """From now, the head being received has ROTATION_HEADER_TIMEOUT seconds."""
-        if self.head_timer is None:
-            self.head_timer = self.loop.call_later(self.limits.header_timeout, self.head_timed_out)
+    def head_begins(self) -> None:
+        """A head begins now (a connection's start, or a later request's first byte)."""
+        if self.head_started is None:
+            self.head_started = self.loop.time()
+
+    def head_done(self) -> None:
+        self.head_started = None
+        self.stop_head_timer()
+
+    def watch_pending_head(self) -> None:
+        """After a read, time the head if it is still incomplete. A head that comes whole
+        in one read, as nearly all do, never costs a timer."""
+        if self.head_started is not None and self.head_timer is None:
+            self.head_timer = self.loop.call_at(
+                self.head_started + self.limits.header_timeout, self.head_timed_out
+            )
 
     def stop_head_timer(self) -> None:
         if self.head_timer is not None:
@@ -187,7 +200,8 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
             return
         super().connection_made(transport)
         self.count_request()
-        self.start_head_timer()
+        self.head_begins()
+        self.watch_pending_head()
 
     def connection_lost(self, exc: Exception | None) -> None:
         self.stop_head_timer()
@@ -222,6 +236,7 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
                 self.handle_websocket_upgrade()
             else:
                 self._continue_as_http11(data[_offset_of(upgrade) :])
+        self.watch_pending_head()
 
     def _invalid(self) -> None:
         message = "Invalid HTTP request received."
@@ -258,7 +273,7 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
             super().on_message_begin()
             # llhttp begins a message at its first byte: a later request's head starts here.
             self._head_begun = True
-            self.start_head_timer()
+            self.head_begins()
 
     def on_url(self, url: bytes) -> None:
         if not self._replaying_head:
@@ -273,7 +288,7 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
             self._replaying_head = False
             return
         self._head_begun = False
-        self.stop_head_timer()
+        self.head_done()
         super().on_headers_complete()
 
     def on_message_complete(self) -> None:
@@ -296,7 +311,8 @@ class H11Protocol(_Limited, UvicornH11):
             return
         super().connection_made(transport)
         self.count_request()
-        self.start_head_timer()
+        self.head_begins()
+        self.watch_pending_head()
 
     def connection_lost(self, exc: Exception | None) -> None:
         self.stop_head_timer()
@@ -320,9 +336,11 @@ class H11Protocol(_Limited, UvicornH11):
         """h11 has no callback for a head's first byte: after each read, a head is being
         received while h11 waits for a request and holds bytes of one."""
         if self.conn.their_state is not h11.IDLE:
-            self.stop_head_timer()
-        elif self.head_begun():
-            self.start_head_timer()
+            self.head_done()
+            return
+        if self.head_begun():
+            self.head_begins()
+        self.watch_pending_head()
 
     def response_under_way(self) -> bool:
         return self.cycle is not None and not self.cycle.response_complete

@@ -100,7 +100,8 @@ class Settings(BaseSettings):
         1000,
         ge=1,
         description="Open connections per worker (ROTATION_MAX_CONNECTIONS); one more is "
-        "answered 503 at once, unread, and closed. Keep it below the file limit (ulimit -n).",
+        "answered 503 at once, unread, and closed. Keep it below the file limit (ulimit -n), which "
+        "is per process.",
     )
     connection_max_age: int = Field(
         60,
