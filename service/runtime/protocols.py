@@ -27,7 +27,8 @@ worker's connections within limits uvicorn lacks (docs/deployment.md,
   at the first byte of a request, so a head that never ends held its connection
   for ever.
 - **Connection cap** (``ROTATION_MAX_CONNECTIONS``): a connection past the cap
-  is answered 503 at once, unread, and closed. uvicorn's ``limit_concurrency``
+  is answered 503 at once, unread, and closed (its sending side at once, the
+  rest when the client closes, or a second later). uvicorn's ``limit_concurrency``
   is not used: it counts connections and tasks together, lets the connection
   at the limit itself be refused, answers only once a whole request head has
   come (a stalled head is never refused) and keeps refused connections open.
@@ -73,6 +74,8 @@ def _plain_answer(status: bytes, text: bytes) -> bytes:
     )
 
 
+#: Seconds a refused connection may stay half-closed, for its client to read the 503.
+REFUSAL_LINGER = 1.0
 TOO_MANY_CONNECTIONS = _plain_answer(b"503 Service Unavailable", b"Too many connections.")
 HEAD_TIMEOUT = _plain_answer(b"408 Request Timeout", b"The request head took too long.")
 
@@ -107,6 +110,7 @@ class _Limited:
     refused = False
     served = 0
     head_timer: asyncio.TimerHandle | None = None
+    linger: asyncio.TimerHandle | None = None
     head_started: float | None = None  # loop time the head being received began at
 
     def refuse_over_cap(self, transport: asyncio.Transport) -> bool:
@@ -124,8 +128,22 @@ class _Limited:
             self.limits.max_connections,
         )
         transport.write(TOO_MANY_CONNECTIONS)
-        transport.close()
+        # Closed with its request unread, the connection would be reset, and a reset can
+        # discard the 503 before the client reads it: so only the sending side is ended,
+        # what comes is dropped, and the connection closes when the client's side does, or
+        # after REFUSAL_LINGER seconds.
+        if transport.can_write_eof():
+            transport.write_eof()
+            self.linger = self.loop.call_later(REFUSAL_LINGER, transport.abort)
+        else:
+            transport.close()
         return True
+
+    def forget_timers(self) -> None:
+        """At the connection's end."""
+        self.stop_head_timer()
+        if self.linger is not None:
+            self.linger.cancel()
 
     def head_begins(self) -> None:
         """A head begins now (a connection's start, or a later request's first byte)."""
@@ -204,7 +222,7 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
         self.watch_pending_head()
 
     def connection_lost(self, exc: Exception | None) -> None:
-        self.stop_head_timer()
+        self.forget_timers()
         if not self.refused:
             super().connection_lost(exc)
 
@@ -315,7 +333,7 @@ class H11Protocol(_Limited, UvicornH11):
         self.watch_pending_head()
 
     def connection_lost(self, exc: Exception | None) -> None:
-        self.stop_head_timer()
+        self.forget_timers()
         if not self.refused:
             super().connection_lost(exc)
 

@@ -16,6 +16,7 @@ import pytest
 import uvicorn
 from uvicorn.server import ServerState
 
+from service.runtime import protocols
 from service.runtime.loops import SelectorEventLoop
 from service.runtime.protocols import H11Protocol, HttpToolsProtocol, Limits
 from service.runtime.throttle import ThrottledLog
@@ -36,6 +37,7 @@ class Transport(asyncio.Transport):
         super().__init__()
         self.written = b""
         self.closed = False
+        self.eof_written = False
 
     def write(self, data: bytes | bytearray | memoryview) -> None:
         self.written += bytes(data)
@@ -45,6 +47,15 @@ class Transport(asyncio.Transport):
 
     def is_closing(self) -> bool:
         return self.closed
+
+    def can_write_eof(self) -> bool:
+        return True
+
+    def write_eof(self) -> None:
+        self.eof_written = True
+
+    def abort(self) -> None:
+        self.closed = True
 
     def get_extra_info(self, name: str, default: Any = None) -> Any:
         return {"sockname": ("127.0.0.1", 8000), "peername": ("127.0.0.1", 50000)}.get(name)
@@ -121,18 +132,20 @@ def test_a_whole_head_stops_the_timer_and_the_next_heads_first_byte_starts_it(
 
 @pytest.mark.parametrize("stack", sorted(PROTOCOLS))
 def test_past_the_cap_a_connection_is_answered_503_and_closed_unread(
-    loop: asyncio.AbstractEventLoop, stack: str
+    loop: asyncio.AbstractEventLoop, stack: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    monkeypatch.setattr(protocols, "REFUSAL_LINGER", 0.1)
     state = ServerState()
     within = [connect(loop, stack, Limits(10, 2, 100), state) for _ in range(2)]
     assert len(state.connections) == 2
     protocol, transport = connect(loop, stack, Limits(10, 2, 100), state)
-    assert transport.closed
     assert transport.written.startswith(b"HTTP/1.1 503 Service Unavailable\r\n")
+    assert transport.eof_written and not transport.closed
     assert len(state.connections) == 2
-    protocol.data_received(GET)  # not read
+    protocol.data_received(GET)  # dropped, unread
+    run_for(loop, 0.15)
+    assert transport.closed  # the client did not close: aborted after the linger
     protocol.connection_lost(None)
-    run_for(loop, 0.01)
     assert transport.written.count(b"HTTP/1.1") == 1
     assert not any(t.closed for _, t in within)
 
