@@ -282,7 +282,13 @@ def test_at_the_file_limit_the_service_is_quiet_and_serves_its_clients(
         with ExitStack() as flood:
             for _ in range(3 * FILE_LIMIT):
                 flood.enter_context(socket.create_connection(("127.0.0.1", port_of(base))))
-            time.sleep(5)
+            time.sleep(2)
+            # A new client, past the limit, is turned away within a second, not left waiting.
+            asked = time.monotonic()
+            with pytest.raises(httpx.TransportError):
+                httpx.get(f"{base}/health", timeout=5)
+            turned_away = time.monotonic() - asked
+            time.sleep(2)
             elapsed = time.monotonic() - started
             busy = (cpu_seconds(workers) - used) / elapsed
             poller.stop.set()
@@ -299,6 +305,7 @@ def test_at_the_file_limit_the_service_is_quiet_and_serves_its_clients(
                     break
             except httpx.HTTPError:
                 assert time.monotonic() < deadline
+    assert turned_away < 1.5
     assert poller.failed == 0 and poller.answered >= 30
     assert poller.slowest < 0.5
     assert busy < 0.2, f"{busy:.0%} of a core for two workers"

@@ -167,39 +167,55 @@ def test_the_last_request_allowed_on_a_connection_closes_it(
 
 
 class Exhausted:
-    """A listening socket out of file descriptors: every accept() fails with EMFILE."""
+    """A listening socket at the file limit: accept() fails with EMFILE while the loop
+    holds its spare descriptor; with the spare freed, it hands out the waiting
+    connections."""
 
-    def __init__(self, sock: socket.socket) -> None:
+    def __init__(self, sock: socket.socket, loop: SelectorEventLoop, waiting: list[Any]):
         self.sock = sock
+        self.loop = loop
+        self.waiting = waiting
         self.tries = 0
 
     def accept(self) -> tuple[socket.socket, Any]:
         self.tries += 1
-        raise OSError(errno.EMFILE, "Too many open files")
+        if self.loop.spare is not None:
+            raise OSError(errno.EMFILE, "Too many open files")
+        if not self.waiting:
+            raise BlockingIOError(errno.EAGAIN, "no connection waiting")
+        return self.waiting.pop(), None
 
     def fileno(self) -> int:
         return self.sock.fileno()
 
 
-def test_asyncio_tries_once_per_pass_at_the_file_limit_and_logs_once_a_second(
+def test_asyncio_at_the_file_limit_turns_clients_away_and_logs_once_a_second(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
     loop = SelectorEventLoop()
+    pairs = [socket.socketpair() for _ in range(2)]
     try:
         with socket.socket() as sock:
-            listening = Exhausted(sock)
+            listening = Exhausted(sock, loop, [server for server, _ in pairs])
             with caplog.at_level(logging.WARNING, logger="service.connections"):
                 for _ in range(3):
                     loop._accept_connection(lambda: None, listening, None, None, 2048)
             # CPython's own loop tries backlog (2048) times a pass, logging each time.
-            assert listening.tries == 3
+            assert listening.tries < 10
+            assert loop.turned_away == 2
+            for _, client in pairs:
+                assert client.recv(1) == b""  # closed by the server
             lines = [r.getMessage() for r in caplog.records if r.name == "service.connections"]
             assert lines == [
                 "cannot accept connections: [Errno 24] Too many open files; "
-                "they wait, retried each second"
+                "2 turned away so far, accepting again in a second"
             ]
+            assert loop.spare is not None
     finally:
         loop.close()
+        for server, client in pairs:
+            server.close()
+            client.close()
 
 
 def test_a_throttled_log_writes_one_line_a_second_and_counts_the_rest(
