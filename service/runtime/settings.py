@@ -110,6 +110,47 @@ class Settings(BaseSettings):
         "that would pass it is 503 with Retry-After, and the connection is closed. At "
         "least ROTATION_MAX_BODY_BYTES.",
     )
+    # Connections (hostile load)
+    header_timeout: float = Field(
+        10.0,
+        gt=0,
+        le=3600,
+        description="Seconds a request head may take to arrive whole, from the connection's "
+        "start or from a later request's first byte (ROTATION_HEADER_TIMEOUT); then the "
+        "connection is closed (with a 408 if part of the head came).",
+    )
+    max_connections: int = Field(
+        1000,
+        ge=1,
+        description="Open connections per worker (ROTATION_MAX_CONNECTIONS); one more is "
+        "answered 503 at once, unread, and closed. Keep it below the file limit (ulimit -n), which "
+        "is per process.",
+    )
+    connection_max_age: int = Field(
+        60,
+        ge=1,
+        description="Seconds after which a keep-alive connection's next answer says "
+        "Connection: close, 0 to 10 % early (ROTATION_CONNECTION_MAX_AGE), so clients "
+        "reconnect and spread over the workers again.",
+    )
+    connection_max_requests: int = Field(
+        100,
+        ge=1,
+        description="Requests per keep-alive connection; the last is answered with "
+        "Connection: close (ROTATION_CONNECTION_MAX_REQUESTS).",
+    )
+
+    # Shutdown (hostile load)
+    lame_duck: int = Field(
+        0,
+        ge=0,
+        le=60,
+        description="Seconds a stopping worker keeps its listener open after SIGTERM, "
+        "answering /ready with 503 and closing each connection after its next answer, "
+        "before the graceful timeout's drain begins (ROTATION_LAME_DUCK); 0 (the default) "
+        "closes the listener at once. Lame duck plus graceful timeout must stay below the "
+        "orchestrator's grace period.",
+    )
 
     @field_validator("cors_origins", mode="before")
     @classmethod
@@ -140,18 +181,6 @@ class Settings(BaseSettings):
                     "(no path, no trailing slash) or *"
                 )
         return origins
-
-    # Shutdown (hostile load)
-    lame_duck: int = Field(
-        0,
-        ge=0,
-        le=60,
-        description="Seconds a stopping worker keeps its listener open after SIGTERM, "
-        "answering /ready with 503 and closing each connection after its next answer, "
-        "before the graceful timeout's drain begins (ROTATION_LAME_DUCK); 0 (the default) "
-        "closes the listener at once. Lame duck plus graceful timeout must stay below the "
-        "orchestrator's grace period.",
-    )
 
     @model_validator(mode="after")
     def _check_inflight(self) -> Settings:

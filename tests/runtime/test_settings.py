@@ -49,6 +49,10 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_MIN_UPLOAD_RATE": "1000.5",
         "ROTATION_UPLOAD_GRACE": "3",
         "ROTATION_MAX_INFLIGHT_BYTES": "4096",
+        "ROTATION_HEADER_TIMEOUT": "1.5",
+        "ROTATION_MAX_CONNECTIONS": "64",
+        "ROTATION_CONNECTION_MAX_AGE": "30",
+        "ROTATION_CONNECTION_MAX_REQUESTS": "100",
     }
     assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
     for name, value in environment.items():
@@ -73,6 +77,10 @@ def test_every_setting_comes_from_its_environment_variable(
         "min_upload_rate": 1000.5,
         "upload_grace": 3.0,
         "max_inflight_bytes": 4096,
+        "header_timeout": 1.5,
+        "max_connections": 64,
+        "connection_max_age": 30,
+        "connection_max_requests": 100,
     }
 
 
@@ -93,6 +101,9 @@ def test_every_setting_comes_from_its_environment_variable(
         ("ROTATION_MIN_UPLOAD_RATE", "-1", "greater than or equal to 0"),
         ("ROTATION_UPLOAD_GRACE", "0", "greater than 0"),
         ("ROTATION_MAX_INFLIGHT_BYTES", "1000", "below max_body_bytes"),
+        ("ROTATION_HEADER_TIMEOUT", "0", "greater than 0"),
+        ("ROTATION_MAX_CONNECTIONS", "0", "greater than or equal to 1"),
+        ("ROTATION_CONNECTION_MAX_REQUESTS", "0", "greater than or equal to 1"),
     ],
 )
 def test_a_bad_value_is_refused_with_its_name(
