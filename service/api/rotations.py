@@ -24,6 +24,7 @@ from pydantic import BaseModel
 
 from .. import core
 from ..core import InvalidValueError
+from ..core.arrays import FloatArray
 from ..wire.problems import Path, ProblemError, problem_from_core, too_many_items
 from .representations import (
     BY_MODEL,
@@ -36,6 +37,7 @@ from .representations import (
 )
 from .schemas.arrays import ItemArray, item_of
 from .schemas.rotations import OutputSpec
+from .uniform_lists import UniformItems
 
 
 class Batches:
@@ -122,6 +124,8 @@ def rotation_quaternions(
 ) -> Any:
     """Unit quaternions ``(n, 4)``, or ``(n, N, 4)`` if any is batched, of a list of rotations."""
     batches.check_length(path, len(rotations))
+    if isinstance(rotations, UniformItems):  # a large body's list, read as columns
+        return _group_quaternions(rotations.stacked(), range(len(rotations)), path, passive)
     converted: list[Any] = [None] * len(rotations)
     groups: dict[tuple[Any, ...], list[int]] = {}
     for index, rotation in enumerate(rotations):
@@ -137,16 +141,25 @@ def rotation_quaternions(
             if getattr(first, name) is not None
         }
         group = type(first).model_construct(**{**dict(first), **stacked})
-        try:
-            q = BY_MODEL[type(first)].to_quaternion(group, MANY, passive)
-        except InvalidValueError as error:
-            position = error.path[0] if error.path else 0
-            inner = InvalidValueError(error.reason, error.path[1:])
-            raise _located(inner, first, (*path, members[int(position)])) from None
+        q = _group_quaternions(group, members, path, passive)
         for row, index in enumerate(members):
             converted[index] = q[row]
     n = batches.size
     return np.stack([core.broadcast_to_batch(np.asarray(q), 1, n) for q in converted])
+
+
+def _group_quaternions(
+    group: BaseModel, members: Sequence[int], path: Path, passive: bool
+) -> FloatArray:
+    """The quaternions ``(n, 4)`` of single rotations of one kind, stacked in ``group``;
+    an error names the list item (``members`` maps the group's rows to the list's)."""
+    try:
+        q: FloatArray = BY_MODEL[type(group)].to_quaternion(group, MANY, passive)
+    except InvalidValueError as error:
+        position = error.path[0] if error.path else 0
+        inner = InvalidValueError(error.reason, error.path[1:])
+        raise _located(inner, group, (*path, members[int(position)])) from None
+    return q
 
 
 def output_options(output: OutputSpec, convention: str) -> tuple[set[str], OutputOptions]:

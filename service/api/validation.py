@@ -16,6 +16,7 @@ with an RFC 6901 pointer into the request (at most ``MAX_LISTED_ERRORS``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cache
 from typing import Any, get_args, get_origin
 
@@ -26,6 +27,7 @@ from ..wire.json_outline import CONTEXT_KEY, ListField, RawItems, load_group, ou
 from ..wire.json_rules import MalformedJSONError, may_break_rules, strict_load
 from ..wire.problems import ProblemError, cut, pointer
 from .schemas.arrays import item_of
+from .uniform_lists import uniform_items
 
 #: Bodies larger than this may hold large batches worth parsing apart.
 LARGE_BODY_BYTES = 64 * 1024
@@ -139,9 +141,14 @@ def _parse_large(model: type[BaseModel], body: bytes | bytearray, max_items: int
     return parsed
 
 
-def _validated_list(adapter: TypeAdapter[Any], raw: RawItems) -> tuple[list[Any], list[Any]]:
+def _validated_list(
+    adapter: TypeAdapter[Any], raw: RawItems
+) -> tuple[Sequence[Any], list[dict[str, str]]]:
     """The items of a large body's list, validated a group at a time, and the problems
     of those that are invalid (their pointers counted from the list's first item)."""
+    uniform = uniform_items(adapter, raw)
+    if uniform is not None:
+        return uniform, []
     values: list[Any] = []
     problems: list[dict[str, str]] = []
     body = memoryview(raw.body)

@@ -15,6 +15,7 @@ the text that makes the small reading a 400).
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -28,6 +29,7 @@ from service.api import validation
 from service.api.schemas import arrays
 from service.api.schemas import quaternions as qs
 from service.api.schemas import rotations as rs
+from service.api.uniform_lists import UniformItems
 from service.api.validation import batch_fields, list_fields, parse
 from service.wire import json_arrays, json_structure
 from service.wire.problems import ProblemError
@@ -57,8 +59,8 @@ def plain(value: Any) -> Any:
         return {name: plain(getattr(value, name)) for name in type(value).model_fields}
     if isinstance(value, np.ndarray):
         return value.tolist()
-    if isinstance(value, list | tuple):
-        return [plain(item) for item in value]
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        return [plain(item) for item in value]  # a list, a tuple, UniformItems
     return value
 
 
@@ -197,6 +199,50 @@ def test_compose_bodies(rotations: list[Any], include: list[Any]) -> None:
     same_outcome(rs.ComposeRequest, body)
 
 
+uniform_factors = st.lists(
+    st.floats(-1e300, 1e300) | st.integers(-(2**60), 2**60) | st.sampled_from([-0.0, 5e-324]),
+    min_size=4,
+    max_size=4,
+)
+
+
+@given(
+    st.lists(uniform_factors, min_size=1, max_size=40),
+    st.sampled_from(["wxyz", "xyzw"]),
+    st.sampled_from([None, True, 1, "x", [1, 2, 3, 4, 5], [[1, 2, 3, 4]], 1e400]),
+)
+def test_uniform_lists_read_as_columns_are_the_models_items(
+    values: list[list[float]], order: str, odd: Any
+) -> None:
+    factors = [{order: value} for value in values]
+    same_outcome(qs.MultiplyRequest, orjson.dumps({"factors": factors}))
+    # One item not like the others: the list is the model's again, whatever it is.
+    factors[len(factors) // 2] = {order: [odd, 0, 0, 0]} if odd != [[1, 2, 3, 4]] else {order: odd}
+    same_outcome(
+        qs.MultiplyRequest, orjson.dumps({"factors": factors}).replace(b"Infinity", b"1e400")
+    )
+
+
+@given(st.lists(st.tuples(st.floats(-720, 720), st.floats(-720, 720)), min_size=1, max_size=30))
+def test_uniform_rotation_lists_compose_as_the_models_items(
+    angles: list[tuple[float, float]],
+) -> None:
+    rotations = [
+        {
+            "type": "euler",
+            "sequence": "zy",
+            "intrinsic": False,
+            "angles": list(pair),
+            "degrees": True,
+        }
+        for pair in angles
+    ]
+    same_outcome(rs.ComposeRequest, orjson.dumps({"rotations": rotations, "intrinsic": True}))
+    for rotation in rotations:
+        del rotation["intrinsic"]  # now every one is invalid
+    same_outcome(rs.ComposeRequest, orjson.dumps({"rotations": rotations}))
+
+
 @pytest.mark.parametrize(
     "body",
     [
@@ -312,3 +358,17 @@ def test_an_invalid_list_item_is_reported_with_its_index() -> None:
     count = (len(body) - 30) // 24
     index = int(found.errors[0]["pointer"].split("/")[2])
     assert abs(index - count) < 5 and found.errors[0]["pointer"].endswith("/wxyz")
+
+
+def test_a_large_uniform_list_is_read_as_columns() -> None:
+    factors = [{"xyzw": [0.0, 0.0, 0.6, 0.8]}, {"xyzw": [1, 2, 3, 4e-300]}] * 5000
+    parsed = parse(qs.MultiplyRequest, orjson.dumps({"factors": factors}), LIMIT)
+    assert isinstance(parsed.factors, UniformItems)
+    assert parsed.factors.arrays["xyzw"].shape == (10_000, 4)
+    assert plain(parsed.factors[1]) == {"wxyz": None, "xyzw": [1.0, 2.0, 3.0, 4e-300]}
+    rotations = [
+        {"type": "quaternion", "wxyz": [1, 0, 0, 0]},
+        {"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]},
+    ] * 3000
+    parsed = parse(rs.ComposeRequest, orjson.dumps({"rotations": rotations}), LIMIT)
+    assert not isinstance(parsed.rotations, UniformItems)  # two kinds: the model's items

@@ -14,6 +14,7 @@ from ...wire.problems import Path, problem_from_core
 from ..endpoint import Operation
 from ..rotations import Batches
 from ..schemas import quaternions as qs
+from ..uniform_lists import UniformItems
 from .rotations import require_finite
 
 
@@ -33,6 +34,10 @@ def _as_wxyz(value: qs.QuaternionValue, path: Path, batches: Batches) -> FloatAr
 def _stack(values: Sequence[qs.QuaternionValue], path: Path, batches: Batches) -> FloatArray:
     """A stack ``(n, 4)`` or ``(n, N, 4)`` of the listed quaternions, singles broadcast."""
     batches.check_length(path, len(values))
+    if isinstance(values, UniformItems):  # a large body's list, read as columns
+        if "wxyz" in values.arrays:
+            return values.arrays["wxyz"]
+        return np.roll(values.arrays["xyzw"], 1, axis=-1)
     arrays = [_as_wxyz(value, (*path, index), batches) for index, value in enumerate(values)]
     return np.stack([core.broadcast_to_batch(q, 1, batches.size) for q in arrays])
 
