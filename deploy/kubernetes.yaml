@@ -70,9 +70,10 @@ spec:
               value: "75"
             - name: ROTATION_LOG_LEVEL
               value: info
-          # One worker is one core at most (the GIL). The largest requests (a
-          # batch of 1,000,000 converted to every representation) grew a worker
-          # by about 150 MB in an example run of benchmarks/run.py --only json.
+          # One worker is one core at most (the GIL). Its worst case for request
+          # bodies is 4 x ROTATION_MAX_INFLIGHT_BYTES (4 x 256 MiB = 1 GiB) on top
+          # of about 70 MB at rest (docs/deployment.md#memory-per-worker); the
+          # 2 GiB limit holds that and a large list of unlike objects besides.
           resources:
             requests:
               cpu: 500m

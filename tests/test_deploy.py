@@ -172,6 +172,27 @@ def test_the_pod_runs_as_the_image_user_with_requests_and_limits() -> None:
         assert set(resources[bound]) >= {"cpu", "memory"}, bound
 
 
+#: docs/deployment.md, Memory per worker: a worker's request bodies take at most this many
+#: times ROTATION_MAX_INFLIGHT_BYTES, on top of its memory at rest (about 70 MB).
+PROCESSING_FACTOR = 4
+AT_REST = 100 * 2**20
+
+
+def test_the_memory_limit_holds_the_documented_worst_case() -> None:
+    env = {item["name"]: item["value"] for item in _container()["env"]}
+    settings = Settings(
+        **{
+            name.removeprefix("ROTATION_").lower(): value
+            for name, value in env.items()
+            if name.startswith("ROTATION_")
+        }
+    )
+    limit = _container()["resources"]["limits"]["memory"]
+    assert limit.endswith("Gi")
+    worst = settings.workers * (PROCESSING_FACTOR * settings.max_inflight_bytes + AT_REST)
+    assert int(limit.removesuffix("Gi")) * 2**30 >= worst
+
+
 def test_the_grace_period_covers_the_drain() -> None:
     pod = _one("Deployment")["spec"]["template"]["spec"]
     container = _container()
