@@ -152,9 +152,9 @@ def _numbers(column: list[Any], shape: tuple[int, ...]) -> FloatArray | None:
     """A column of single items of ``shape`` as float64 ``(n, *shape)``, if every leaf is
     a finite JSON number (no true or false: numpy would read them as 1 and 0)."""
     leaves: Any = column
-    for _ in shape:
-        if set(map(type, leaves)) != {list}:
-            return None
+    for size in shape:
+        if set(map(type, leaves)) != {list} or set(map(len, leaves)) != {size}:
+            return None  # not a list, or one of another length, at this level
         leaves = list(chain.from_iterable(leaves))
     if not set(map(type, leaves)) <= {int, float}:
         return None

@@ -94,7 +94,10 @@ class ArrayField:
 def clean_batch_end(body: bytes | bytearray, start: int, field: ArrayField) -> int | None:
     """Where the batch at ``start`` ends if it is clean: after the first run of one ``]``
     more than an item closes (None if there is none)."""
-    found = field.end_pattern().search(body, start)
+    # A clean batch holds no string: its end comes before the next quote (the next key),
+    # so a value that only opens like a batch costs a short search, not one to the end.
+    quote = body.find(b'"', start)
+    found = field.end_pattern().search(body, start, len(body) if quote < 0 else quote)
     return None if found is None else found.end()
 
 

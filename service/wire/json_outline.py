@@ -90,7 +90,9 @@ class RawItems:
     def groups(self) -> Iterator[tuple[int, int]]:
         """Spans of whole items, in order (after the clean ones)."""
         resume = self.resume or 0
-        return ((max(a, resume), b) for a, b in self.place.groups() if b > resume)
+        # A group ending where the rest starts is an empty last item ("[1, 2,]"): kept, so
+        # that reading it says so.
+        return ((max(a, resume), b) for a, b in self.place.groups() if b >= resume)
 
     def group_values(self) -> Iterator[list[Any]]:
         """Each group's items, parsed (orjson, or the strict parser for what orjson
@@ -134,7 +136,7 @@ def load_group(body: bytes | bytearray, start: int, stop: int) -> list[Any]:
 class _Frame:
     """An open object or array while walking the body."""
 
-    __slots__ = ("count", "is_object", "key", "keys", "path", "start")
+    __slots__ = ("count", "is_object", "key", "keys", "path", "seen", "start")
 
     def __init__(self, is_object: bool, keys: tuple[str, ...] | None, path: Path, start: int):
         self.is_object = is_object
@@ -143,6 +145,7 @@ class _Frame:
         self.start = start  # where its bracket is
         self.key: str | None = None  # the member being read (objects)
         self.count = 0  # members or items begun
+        self.seen: dict[str, int] = {}  # key -> where it was written (objects)
 
     def member_keys(self) -> tuple[str, ...] | None:
         if not self.is_object or self.keys is None or self.key is None:
@@ -170,7 +173,11 @@ class _Walk:
         self.list_at = {item.path for item in lists}
         self.max_items = max_items
         self.cuts: list[tuple[int, int, bytes]] = []
+        #: Cut-out text not read for the JSON rules, by where its cut starts: what a
+        #: shadowed duplicate key held must be read for them (:meth:`_shadow`).
+        self.unread: dict[int, list[tuple[int, int]]] = {}
         self.found = Outline(b"")
+        self.names: dict[int, str] = {}  # the markers, by where their cuts start
         self._tag = secrets.token_hex(8)  # markers a client cannot write by chance
 
     def run(self) -> Outline:
@@ -195,6 +202,11 @@ class _Walk:
             if expect == "key" and string is not None:
                 frame = stack[-1]
                 frame.key = _key(string, start)
+                if frame.key in frame.seen:
+                    # JSON's last value counts (as in the model): the earlier one is only
+                    # checked for the JSON rules.
+                    self._shadow(frame.seen[frame.key], start)
+                frame.seen[frame.key] = start
                 expect = "colon"
                 continue
             closing = punctuation in (b"}", b"]")
@@ -327,6 +339,9 @@ class _Walk:
     ) -> None:
         name = f"\x00outline-{self._tag}-{len(self.cuts)}"
         self.cuts.append((start, end, orjson.dumps(name)))
+        self.names[start] = name
+        if isinstance(value, RawItems):
+            self.unread[start] = list(value.groups())
         if is_list:
             assert isinstance(value, RawItems)
             self.found.lists[name] = value
@@ -336,13 +351,36 @@ class _Walk:
     def _cut_rest(self, frame: _Frame, start: int, levels: int) -> int:
         """An array of more than KEPT_ITEMS items at no batch or list path, cut after its
         first KEPT_ITEMS items; where it ends. No request field takes a list there, so the
-        model finds the request invalid from what is kept: the rest is not read."""
-        place = self._extent(frame.start, levels - 1)
+        model finds the request invalid from what is kept: the rest is not read (unless a
+        later duplicate key shadows it, see :meth:`_shadow`)."""
         comma = self.body.rindex(b",", frame.start, start)  # the one before this item
+        place = extent(self.body, comma + 1, inside=True)
+        if place is None:
+            raise _not_json(frame.start, "this array is never closed")
+        if levels - 1 + place.depth > MAX_DEPTH:
+            raise ProblemError(400, f"nesting is deeper than {MAX_DEPTH} levels")
         # A long string's stand-in in the item just begun is cut away with the rest.
         self.cuts = [cut for cut in self.cuts if cut[0] < comma]
         self.cuts.append((comma, place.end - 1, b""))
+        self.unread[comma] = place.groups()
         return place.end
+
+    def _shadow(self, start: int, end: int) -> None:
+        """The value of a key written again, at ``body[start:end]``: what was cut out of
+        it is read for the JSON rules alone, and its markers are let go (the model sees
+        the later value only)."""
+        for cut_start, _, _ in self.cuts:
+            if not start <= cut_start < end:
+                continue
+            for group_start, group_stop in self.unread.pop(cut_start, ()):
+                try:
+                    load_group(self.body, group_start, group_stop)
+                except MalformedJSONError as malformed:
+                    raise ProblemError(400, str(malformed)) from None
+            name = self.names.pop(cut_start, None)
+            if name is not None:
+                self.found.batches.pop(name, None)
+                self.found.lists.pop(name, None)
 
 
 _CONTROL = re.compile(rb"[\x00-\x1f]")

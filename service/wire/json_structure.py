@@ -29,6 +29,8 @@ _STEP[[ord("["), ord("{")]] = 1
 _STEP[[ord("]"), ord("}")]] = -1
 #: Bytes read per numpy pass: a few MiB of temporaries, whatever the value's size.
 WINDOW_BYTES = 1 << 20
+#: The first window: most values end within it, and cost no more than their size.
+FIRST_WINDOW_BYTES = 4096
 #: The items of a value are read in groups of about this many bytes.
 GROUP_BYTES = 1 << 20
 
@@ -64,11 +66,18 @@ class Extent:
         return [(bounds[k] + 1, bounds[k + 1]) for k in range(len(bounds) - 1)]
 
 
-def extent(text: bytes | bytearray, start: int, group_bytes: int | None = None) -> Extent | None:
+def extent(
+    text: bytes | bytearray, start: int, group_bytes: int | None = None, inside: bool = False
+) -> Extent | None:
     """The extent of the array or object opening at ``text[start]``, its cuts about
-    ``group_bytes`` (GROUP_BYTES) apart; None if it never closes (the text is not JSON)."""
+    ``group_bytes`` (GROUP_BYTES) apart; None if it never closes (the text is not JSON).
+
+    With ``inside``, ``start`` is a place inside a container, at its first level and
+    outside strings (just after one of its commas): the rest of it is scanned, and the
+    extent's first group starts there.
+    """
     group_bytes = group_bytes or GROUP_BYTES
-    depth = 0  # the nesting level before the window
+    depth = 1 if inside else 0  # the nesting level before the window
     in_string = False  # whether the window starts inside a string
     backslashes = 0  # backslashes that end the text before the window
     commas = 0
@@ -76,8 +85,9 @@ def extent(text: bytes | bytearray, start: int, group_bytes: int | None = None) 
     deepest = 0
     next_cut = start + group_bytes
     view = memoryview(text)
-    for window in range(start, len(text), WINDOW_BYTES):
-        stop = min(window + WINDOW_BYTES, len(text))
+    window, size = start, FIRST_WINDOW_BYTES  # small values are scanned in a small window
+    while window < len(text):
+        stop = min(window + min(size, WINDOW_BYTES), len(text))
         data = np.frombuffer(view[window:stop], dtype=np.uint8)
         outside, in_string_after = _outside_strings(
             text, data, window, stop, in_string, backslashes
@@ -100,10 +110,11 @@ def extent(text: bytes | bytearray, start: int, group_bytes: int | None = None) 
             next_cut = chosen + group_bytes
         deepest = max(deepest, int(levels[:end].max(initial=0)))
         if closed.size:
-            return Extent(start, window + end, commas, tuple(cuts), deepest)
+            return Extent(start - inside, window + end, commas, tuple(cuts), deepest)
         depth = int(levels[-1])
         in_string = in_string_after
         backslashes = _trailing_backslashes(data, backslashes)
+        window, size = stop, size * 2
     return None
 
 

@@ -372,3 +372,51 @@ def test_a_large_uniform_list_is_read_as_columns() -> None:
     ] * 3000
     parsed = parse(rs.ComposeRequest, orjson.dumps({"rotations": rotations}), LIMIT)
     assert not isinstance(parsed.rotations, UniformItems)  # two kinds: the model's items
+
+
+R = b'{"type": "quaternion", "wxyz": [1, 0, 0, 0]}'
+
+
+ROW = b"[0.123456789,0.5,-0.25]"
+FOUND_IN_REVIEW = {
+    # Items of a like list whose lengths only add up (4 + 5 + 3 = 3 × 4).
+    "lengths add up": (
+        qs.MultiplyRequest,
+        b'{"factors": [{"wxyz": [1,2,3,4]}, {"wxyz": [1,2,3,4,5]}, {"wxyz": [6,7,8]}]}',
+    ),
+    "matrix rows add up": (
+        rs.ComposeRequest,
+        b'{"rotations": [{"type": "matrix", "matrix": [[1,0,0,0],[1,0],[0,0,1]]},'
+        b' {"type": "matrix", "matrix": [[1,0,0],[0,1,0],[0,0,1]]}]}',
+    ),
+    # What a later duplicate key shadows still keeps the JSON rules...
+    "shadowed NaN": (
+        rs.ApplyRequest,
+        b'{"rotation": ' + R + b', "vectors": [[1,2,3],[1,2,NaN],[tru]], "vectors": [1,2,3]}',
+    ),
+    "shadowed tail": (
+        rs.ApplyRequest,
+        b'{"rotation": '
+        + R
+        + b', "vectors": [1,2,3], "convention": ['
+        + b"0," * 70
+        + b'01, @@], "convention": "active"}',
+    ),
+    # ...and is not validated: the later value counts.
+    "shadowed list": (
+        rs.ComposeRequest,
+        b'{"rotations": [{"type": "nope"}], "rotations": [' + R + b"]}",
+    ),
+    # A trailing comma just past the first piece of a batch that is otherwise clean.
+    "trailing comma": (
+        rs.ApplyRequest,
+        b'{"vectors": [' + b",".join([ROW] * 43691) + b",],"
+        b' "rotation": {"type": "quaternion", "wxyz": [[1,0,0,0]]}}',
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FOUND_IN_REVIEW))
+def test_what_a_review_found(case: str) -> None:
+    model, body = FOUND_IN_REVIEW[case]
+    same_outcome(model, body)

@@ -62,3 +62,18 @@ def test_extent_agrees_with_the_parser(
 @pytest.mark.parametrize("text", [b'[1, "]"', b"[[1, 2]", b'{"a": "}\\"}'])
 def test_a_value_that_never_closes_has_no_extent(text: bytes) -> None:
     assert extent(text, 0) is None
+
+
+@given(st.lists(values, min_size=2, max_size=6), st.sampled_from([1, 5, 1 << 20]))
+def test_extent_from_inside_a_container_reads_its_rest(items: list[Any], window: int) -> None:
+    text = json.dumps(items).encode()
+    after_first = len(json.dumps(items[:1]).encode()) - 1  # the comma after the first item
+    assert text[after_first : after_first + 1] == b","
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(json_structure, "WINDOW_BYTES", window)
+        found = extent(text, after_first + 1, 7, inside=True)
+    assert found is not None and found.end == len(text)
+    rest = []
+    for begin, stop in found.groups():
+        rest += json.loads(b"[" + text[begin:stop] + b"]")
+    assert rest == items[1:]
