@@ -20,8 +20,9 @@ the parts that can be large, and builds an *outline*: the body with
   JSON) and replaced by a short stand-in saying how long it was (no request
   field takes a long string);
 - each other array cut after ``KEPT_ITEMS`` items (enough for the model to
-  say what is wrong there: no field outside those paths takes a long list),
-  the rest checked for the JSON rules only.
+  say what is wrong there: no field outside those paths takes a long list);
+  the rest is not read, unless a later duplicate key shadows the array (then
+  it is read for the JSON rules alone, as any shadowed value cut out).
 
 What the walk finds on its way is answered at once: a list longer than the
 batch limit (413, counted without parsing it), an object with more than
@@ -129,7 +130,11 @@ def load_group(body: bytes | bytearray, start: int, stop: int) -> list[Any]:
         except orjson.JSONDecodeError:
             pass
     # The strict parser says which rule breaks, or reads what orjson cannot (huge integers).
-    loaded: list[Any] = strict_load(text)
+    try:
+        loaded: list[Any] = strict_load(text)
+    except MalformedJSONError as malformed:
+        # Its line and column count from the group's start, not the body's: say where that is.
+        raise MalformedJSONError(f"{malformed}, in the items from byte {start} on") from None
     return loaded
 
 
@@ -311,13 +316,13 @@ class _Walk:
     def _cut_array(self, keys: tuple[str, ...], path: Path, start: int, levels: int) -> int | None:
         """Cut out the array at ``start`` if ``keys`` is a batch or list path; where it ends."""
         batch = self.batch_at.get(keys)
-        parse = None
+        clean = None
         if batch is not None and batch.opens_batch(self.body, start):
             end = clean_batch_end(self.body, start, batch)
             if end is not None and batch.items_at_most(self.body, start, end) <= self.max_items:
-                parse = batch_array(self.body, start, end, batch)
-                if parse.resume is None:
-                    self._replace(start, end, parse.clean)
+                clean = batch_array(self.body, start, end, batch)
+                if clean.resume is None:
+                    self._replace(start, end, clean.clean)
                     return end
         if batch is None and keys not in self.list_at:
             return None
@@ -325,12 +330,12 @@ class _Walk:
         items = place.items(self.body)
         if items == 0:
             return None  # an empty list or batch: the model says what it says of one
-        if batch is not None and parse is None and items <= KEPT_ITEMS:
+        if batch is not None and clean is None and items <= KEPT_ITEMS:
             return None  # not a batch, and short: one item, or a fault the model describes
         self._count(path, items)
         raw = RawItems(self.body, place, path)
-        if batch is not None and parse is not None and len(parse.clean):
-            raw = RawItems(self.body, place, path, parse.clean, parse.resume)
+        if batch is not None and clean is not None and len(clean.clean):
+            raw = RawItems(self.body, place, path, clean.clean, clean.resume)
         self._replace(start, place.end, raw, is_list=batch is None)
         return place.end
 
