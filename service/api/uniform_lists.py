@@ -29,7 +29,7 @@ import orjson
 from pydantic import BaseModel, TypeAdapter, ValidationError
 
 from ..core.arrays import FloatArray
-from ..wire.json_outline import RawItems
+from ..wire.json_items import RawItems
 from ..wire.json_rules import has_long_number
 from .schemas.arrays import item_of
 

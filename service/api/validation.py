@@ -23,7 +23,8 @@ from typing import Any, get_args, get_origin
 from pydantic import BaseModel, ConfigDict, TypeAdapter, ValidationError
 
 from ..wire.json_arrays import ArrayField
-from ..wire.json_outline import CONTEXT_KEY, ListField, RawItems, load_group, outline
+from ..wire.json_items import RawItems, load_group
+from ..wire.json_outline import CONTEXT_KEY, ListField, outline
 from ..wire.json_rules import MalformedJSONError, may_break_rules, strict_load
 from ..wire.problems import ProblemError, cut, pointer
 from .schemas.arrays import item_of

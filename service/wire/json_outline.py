@@ -39,15 +39,15 @@ import codecs
 import json
 import re
 import secrets
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import orjson
 
 from ..core.arrays import FloatArray
 from .json_arrays import ArrayField, batch_array, clean_batch_end
-from .json_rules import MAX_DEPTH, MalformedJSONError, has_long_number, strict_load
+from .json_items import RawItems, load_group
+from .json_rules import MAX_DEPTH, MalformedJSONError
 from .json_structure import Extent, extent
 from .problems import Path, ProblemError, invalid, too_many_items
 
@@ -77,34 +77,6 @@ class ListField:
     path: tuple[str, ...]
 
 
-@dataclass(frozen=True)
-class RawItems:
-    """A cut-out list or batch: where it is, for its items to be read a group at a time."""
-
-    body: bytes | bytearray
-    place: Extent
-    path: Path  # its place in the request, for errors
-    #: A batch's clean first items, already parsed, and where the rest starts.
-    clean: FloatArray | None = None
-    resume: int | None = None
-
-    def groups(self) -> Iterator[tuple[int, int]]:
-        """Spans of whole items, in order (after the clean ones)."""
-        resume = self.resume or 0
-        # A group ending where the rest starts is an empty last item ("[1, 2,]"): kept, so
-        # that reading it says so.
-        return ((max(a, resume), b) for a, b in self.place.groups() if b >= resume)
-
-    def group_values(self) -> Iterator[list[Any]]:
-        """Each group's items, parsed (orjson, or the strict parser for what orjson
-        refuses: integers beyond 64 bits); 400 for a group that breaks a JSON rule."""
-        for start, stop in self.groups():
-            try:
-                yield load_group(self.body, start, stop)
-            except MalformedJSONError as malformed:
-                raise ProblemError(400, str(malformed)) from None
-
-
 @dataclass
 class Outline:
     """The body with its large parts replaced by markers, and what the markers stand for."""
@@ -114,28 +86,6 @@ class Outline:
     batches: dict[str, FloatArray | RawItems] = field(default_factory=dict)
     #: marker -> the raw items of a list at a :class:`ListField` path.
     lists: dict[str, RawItems] = field(default_factory=dict)
-
-
-def load_group(body: bytes | bytearray, start: int, stop: int) -> list[Any]:
-    """The items written at ``body[start:stop]`` (a run of whole items and their commas),
-    or :class:`MalformedJSONError` saying which JSON rule they break."""
-    if not body[start:stop].strip(b" \t\n\r"):
-        # Between two commas (or a comma and a bracket): "[1,,2]", "[1,]".
-        raise MalformedJSONError(f"the body is not valid JSON: an item is missing at byte {start}")
-    text = b"".join((b"[", memoryview(body)[start:stop], b"]"))
-    if not has_long_number(text):
-        try:
-            values: list[Any] = orjson.loads(text)  # refuses NaN and Infinity too
-            return values
-        except orjson.JSONDecodeError:
-            pass
-    # The strict parser says which rule breaks, or reads what orjson cannot (huge integers).
-    try:
-        loaded: list[Any] = strict_load(text)
-    except MalformedJSONError as malformed:
-        # Its line and column count from the group's start, not the body's: say where that is.
-        raise MalformedJSONError(f"{malformed}, in the items from byte {start} on") from None
-    return loaded
 
 
 class _Frame:

@@ -26,7 +26,7 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError, core_schema
 
 from ...core import InvalidValueError
-from ...wire.json_outline import RawItems
+from ...wire.json_items import RawItems
 from .base import NUMBER, outlined
 from .json_values import (
     describe,
