@@ -25,7 +25,7 @@ from pydantic import BaseModel
 from .. import core
 from ..core import InvalidValueError
 from ..core.arrays import FloatArray
-from ..wire.problems import Path, ProblemError, problem_from_core, too_many_items
+from ..wire.problems import Path, ProblemError, invalid, problem_from_core, too_many_items
 from .representations import (
     BY_MODEL,
     MANY,
@@ -194,6 +194,13 @@ def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, An
     include, options = output_options(output, convention)
     run = run_for(q)
     reps = [rep for rep in REGISTRY if rep.tag in include]
+    for rep in reps:
+        if rep.refuses is not None:
+            try:
+                rep.refuses(q)
+            except InvalidValueError as error:
+                where = f"rotation {error.path[0]}" if error.path else "the rotation"
+                raise invalid(("output", "include"), f"{where}: {error.reason}") from None
     result: dict[str, Any]
     if run is MANY and len(q) >= LAZY_ROWS:
         result = {rep.tag: _columns(rep, q, options) for rep in reps}

@@ -32,7 +32,9 @@ from .euler import (
     quaternion_from_euler_one,
 )
 from .exact import degrees_from_radians
+from .gibbs import check_gibbs_exists, gibbs_from_quaternion, quaternion_from_gibbs
 from .matrix import matrix_from_quaternion, quaternion_from_matrix
+from .mrp import mrp_from_quaternion, quaternion_from_mrp
 from .operations import apply, apply_one, compose, inverse, power
 from .quaternion import product
 from .rotation_vector import quaternion_from_rotation_vector
@@ -45,14 +47,17 @@ __all__ = [
     "axis_angle_from_quaternion",
     "broadcast_to_batch",
     "canonical",
+    "check_gibbs_exists",
     "checked_array",
     "common_batch",
     "compose",
     "degrees_from_radians",
     "euler_from_quaternion",
     "euler_from_quaternion_one",
+    "gibbs_from_quaternion",
     "inverse",
     "matrix_from_quaternion",
+    "mrp_from_quaternion",
     "parse_sequence",
     "power",
     "product",
@@ -60,7 +65,9 @@ __all__ = [
     "quaternion_from_axis_angle",
     "quaternion_from_euler",
     "quaternion_from_euler_one",
+    "quaternion_from_gibbs",
     "quaternion_from_matrix",
+    "quaternion_from_mrp",
     "quaternion_from_rotation_vector",
     "quaternion_from_wxyz",
     "quaternion_from_xyzw",

@@ -18,7 +18,7 @@ from pydantic import Field, create_model
 from typing_extensions import TypeAliasType
 
 from ..schemas.base import Omittable, ResponseModel
-from . import axis_angle, euler, matrix, quaternion, rotation_vector
+from . import axis_angle, euler, gibbs, matrix, mrp, quaternion, rotation_vector
 from .base import MANY, ONE, OutputOptions, Representation, Run, run_for
 
 REGISTRY: tuple[Representation, ...] = (
@@ -27,6 +27,8 @@ REGISTRY: tuple[Representation, ...] = (
     axis_angle.REPRESENTATION,
     rotation_vector.REPRESENTATION,
     euler.REPRESENTATION,
+    mrp.REPRESENTATION,
+    gibbs.REPRESENTATION,
 )
 BY_MODEL: dict[type, Representation] = {rep.model: rep for rep in REGISTRY}
 BY_TAG: dict[str, type] = {rep.tag: rep.model for rep in REGISTRY}

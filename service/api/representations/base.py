@@ -70,6 +70,9 @@ class Representation:
     output_description: str
     output_example: Any
     default_output: bool = True
+    #: What refuses unit quaternions it has no value for (InvalidValueError at the first),
+    #: checked before any answer is written; None: every rotation has one.
+    refuses: Callable[[Any], None] | None = None
 
     @property
     def answers_one_array(self) -> bool:
