@@ -124,6 +124,55 @@ def rotation_vector_in(target: str) -> Callable[[np.random.Generator, int], Meas
     return run
 
 
+def rodrigues_in(kind: str, target: str) -> Callable[[np.random.Generator, int], Measured]:
+    """MRPs (``mrp``, the short set, or its shadow for every other input) or Gibbs vectors
+    of rotations near 0 or π, in."""
+
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        axis = ref.axes(rng, n, unit=True)
+        angle = ref.angles_near(rng, n, target)
+        if kind == "mrp":
+            p = axis * np.tan(angle / 4)[:, None]
+            square = np.sum(p * p, axis=1, keepdims=True)
+            odd = (np.arange(n) % 2 == 1)[:, None] & (square > 0)
+            p = np.where(odd, -p / np.where(square > 0, square, 1.0), p)
+            got = core.quaternion_from_mrp(p)
+            scipy_q = _scipy_quat(Rotation.from_mrp(p))
+            exact = [ref.from_mrp(row) for row in p]
+        else:
+            p = axis * np.tan(angle / 2)[:, None]
+            got = core.quaternion_from_gibbs(p)
+            scipy_q = _scipy_quat(
+                Rotation.from_quat(np.hstack([np.ones((n, 1)), p]), scalar_first=True)
+            )
+            exact = [ref.from_gibbs(row) for row in p]
+        return Measured(*_q_errors(exact, got, scipy_q), lambda i: f"{kind}={_rows(p, i)}")
+
+    return run
+
+
+def rodrigues_out(kind: str, target: str) -> Callable[[np.random.Generator, int], Measured]:
+    """The rotation the MRPs or Gibbs vector read out of a quaternion stand for."""
+
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        raw = ref.scaled_quaternions(rng, n, target)
+        unit = core.quaternion_from_wxyz(raw)
+        if kind == "gibbs":
+            kept = unit[:, 0] != 0  # a half turn has none (a 422)
+            raw, unit = raw[kept], unit[kept]
+        exact = [ref.from_quaternion(q) for q in raw]
+        scipy_r = Rotation.from_quat(raw, scalar_first=True)
+        if kind == "mrp":
+            got = [ref.from_mrp(p) for p in core.mrp_from_quaternion(unit)]
+            sp = [ref.from_mrp(p) for p in scipy_r.as_mrp()]
+        else:
+            got = [ref.from_gibbs(g) for g in core.gibbs_from_quaternion(unit)]
+            sp = [ref.from_gibbs(q[1:] / q[0]) for q in scipy_r.as_quat(scalar_first=True)]
+        return _described(exact, got, sp, lambda i: f"wxyz={_rows(raw, i)}")
+
+    return run
+
+
 def quaternion_in(target: str) -> Callable[[np.random.Generator, int], Measured]:
     def run(rng: np.random.Generator, n: int) -> Measured:
         q = ref.scaled_quaternions(rng, n, target)
@@ -361,6 +410,14 @@ GROUPS: list[Group] = [
     Group("axis_angle out, near π", BOUND, axis_angle_out("pi")),
     Group("rotation_vector out, near 0", BOUND, rotation_vector_out("zero")),
     Group("rotation_vector out, near π", BOUND, rotation_vector_out("pi")),
+    Group("mrp in, near 0 (short and long sets)", BOUND, rodrigues_in("mrp", "zero")),
+    Group("mrp in, near π (short and long sets)", BOUND, rodrigues_in("mrp", "pi")),
+    Group("mrp out, near 0", BOUND, rodrigues_out("mrp", "zero")),
+    Group("mrp out, near π", BOUND, rodrigues_out("mrp", "pi")),
+    Group("gibbs in, near 0", BOUND, rodrigues_in("gibbs", "zero")),
+    Group("gibbs in, near π", BOUND, rodrigues_in("gibbs", "pi")),
+    Group("gibbs out, near 0", BOUND, rodrigues_out("gibbs", "zero")),
+    Group("gibbs out, near π", BOUND, rodrigues_out("gibbs", "pi")),
     Group("euler in, gimbal lock (24 conventions)", BOUND, euler_in),
     Group("euler out, gimbal lock (24 conventions)", EULER_BOUND, euler_out("lock")),
     Group("euler out, near 0 (24 conventions)", EULER_BOUND, euler_out("zero")),

@@ -163,6 +163,19 @@ def from_rotation_vector(vector: Any, *, degrees: bool = False) -> Quat:
     return (ctx.cos(half), scale * r[0], scale * r[1], scale * r[2])
 
 
+def from_mrp(p: Any) -> Quat:
+    """q = (1 − |p|², 2p) / (1 + |p|²) of modified Rodrigues parameters (either set)."""
+    r = exact_vector(p, 3)
+    square = sum(x * x for x in r)
+    scale = 1 / (1 + square)
+    return ((1 - square) * scale, *(2 * x * scale for x in r))  # type: ignore[return-value]
+
+
+def from_gibbs(g: Any) -> Quat:
+    """q = (1, g) / √(1 + |g|²) of a Gibbs vector (g = u tan(θ/2))."""
+    return normalize((_ONE, *exact_vector(g, 3)))  # type: ignore[return-value]
+
+
 def elementary(axis: str, angle: Mpf) -> Quat:
     """The rotation by ``angle`` (a context number) about coordinate axis x, y or z."""
     half = angle / 2

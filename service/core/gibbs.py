@@ -35,24 +35,35 @@ def _from_gibbs(xp: Any, g: tuple[Any, ...]) -> tuple[Any, ...]:
 
 
 HALF_TURN = "a half turn (180°) has no finite Gibbs vector: ask for another representation"
+BEYOND = (
+    "a rotation this close to a half turn has a Gibbs vector beyond float64: ask for "
+    "another representation"
+)
+_LARGEST = float(np.finfo(np.float64).max)
 
 
 def check_gibbs_exists(q: Any) -> None:
-    """:class:`InvalidValueError` at the first half turn among unit quaternion(s) ``q``
-    (a 4-tuple, or ``(N, 4)``): checked before any answer is written."""
-    w = np.asarray(q, dtype=np.float64)[..., 0]
-    if w.ndim == 0:
-        if w == 0:
-            raise InvalidValueError(HALF_TURN)
+    """:class:`InvalidValueError` at the first of the unit quaternion(s) ``q`` (a 4-tuple,
+    or ``(N, 4)``) that has no finite float64 Gibbs vector: a half turn (w = 0), or one
+    within about 1e-308 of it (v / w beyond float64). Checked before any answer is
+    written."""
+    array = np.asarray(q, dtype=np.float64)
+    w = np.abs(array[..., 0])
+    beyond = (np.abs(array[..., 1:]) > w[..., None] * _LARGEST).any(axis=-1)
+    refused = (w == 0) | beyond
+    if array.ndim == 1:
+        if refused:
+            raise InvalidValueError(HALF_TURN if w == 0 else BEYOND)
         return
-    found = np.flatnonzero(w == 0)
+    found = np.flatnonzero(refused)
     if found.size:
-        raise InvalidValueError(HALF_TURN, (int(found[0]),))
+        index = int(found[0])
+        raise InvalidValueError(HALF_TURN if w[index] == 0 else BEYOND, (index,))
 
 
 def _to_gibbs(xp: Any, q: tuple[Any, ...]) -> tuple[Any, ...]:
     w, x, y, z = canonical.function(xp, q)
-    safe = xp.where(w == 0, 1.0, w)  # a half turn is refused before (check_gibbs_exists)
+    safe = xp.where(w == 0, 1.0, w)  # what has none is refused before (check_gibbs_exists)
     return (x / safe + 0.0, y / safe + 0.0, z / safe + 0.0)
 
 

@@ -85,21 +85,27 @@ def _exact_gibbs(q: np.ndarray) -> np.ndarray:
 @given(quaternions)
 def test_gibbs_out_is_u_tan_half_the_angle(q: np.ndarray) -> None:
     q = np.array(core.canonical.one(tuple(q)))
-    if q[0] == 0:
-        return  # a half turn has none: see below
+    try:
+        core.check_gibbs_exists(tuple(q))
+    except core.InvalidValueError:
+        assert q[0] < 1e-307  # a half turn, or a Gibbs vector beyond float64: see below
+        return
     g = np.array(core.gibbs_from_quaternion.one(tuple(q)))
     exact = _exact_gibbs(q)
-    scale = np.linalg.norm(exact)
+    scale = float(np.max(np.abs(exact)))
+    if scale == 0:
+        assert np.all(g == 0)
+        return
     # Near π the error grows as 1/w (docs/conventions.md): relative 2.3e-16 / |w|.
-    bound = 2.3e-16 / abs(q[0]) * max(scale, 1.0) + 1e-300
-    assert np.abs(g - exact).max() <= max(bound, 2.3e-16 * scale)
+    relative = float(np.max(np.abs(g - exact))) / scale
+    assert relative <= 2.3e-16 * (1 + 1 / abs(q[0]))
 
 
 @given(quaternions)
 def test_gibbs_in_gives_the_rotation(q: np.ndarray) -> None:
     q = np.array(core.canonical.one(tuple(q)))
-    if q[0] == 0:
-        return
+    if q[0] < 1e-300:
+        return  # none, or beyond float64
     back = np.array(core.quaternion_from_gibbs.one(tuple(q[1:] / q[0])))
     assert abs(np.linalg.norm(back) - 1) <= 4e-16
     assert geodesic_angle(back, q) <= ROUND_TRIP
@@ -122,6 +128,10 @@ def test_a_half_turn_has_no_gibbs_vector_and_the_error_names_it() -> None:
         core.check_gibbs_exists((0.0, 1.0, 0.0, 0.0))
     assert raised.value.path == ()
     core.check_gibbs_exists(q[:1])  # no half turn: no error
+    beyond = (5e-324, 1.0, 0.0, 0.0)  # not a half turn, but v / w is beyond float64
+    with pytest.raises(core.InvalidValueError, match="beyond float64"):
+        core.check_gibbs_exists(beyond)
+    core.check_gibbs_exists((1e-300, 1.0, 0.0, 0.0))  # 1e300: within float64
 
 
 def test_golden_quarter_turns() -> None:
