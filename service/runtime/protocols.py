@@ -46,7 +46,7 @@ import contextlib
 import logging
 import math
 from functools import lru_cache
-from typing import Any
+from typing import Any, cast
 
 import h11
 import httptools
@@ -112,6 +112,25 @@ class _Limited:
     head_timer: asyncio.TimerHandle | None = None
     linger: asyncio.TimerHandle | None = None
     head_started: float | None = None  # loop time the head being received began at
+
+    # uvicorn's protocol (the next class in the method order) does the rest.
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.limits = worker_limits()
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        stream = cast(asyncio.Transport, transport)  # a TCP connection's, always
+        if self.refuse_over_cap(stream):
+            return
+        super().connection_made(stream)  # type: ignore[misc]
+        self.count_request()
+        self.head_begins()
+        self.watch_pending_head()
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.forget_timers()
+        if not self.refused:
+            super().connection_lost(exc)  # type: ignore[misc]
 
     def refuse_over_cap(self, transport: asyncio.Transport) -> bool:
         """Whether the connection is past the cap: if so, it is answered 503 and closed."""
@@ -209,23 +228,6 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
     _replaying_head = False
     _head_begun = False
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self.limits = worker_limits()
-
-    def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
-        if self.refuse_over_cap(transport):
-            return
-        super().connection_made(transport)
-        self.count_request()
-        self.head_begins()
-        self.watch_pending_head()
-
-    def connection_lost(self, exc: Exception | None) -> None:
-        self.forget_timers()
-        if not self.refused:
-            super().connection_lost(exc)
-
     def on_response_complete(self) -> None:
         super().on_response_complete()
         self.served += 1
@@ -319,23 +321,6 @@ class HttpToolsProtocol(_Limited, UvicornHttpTools):
 
 class H11Protocol(_Limited, UvicornH11):
     """uvicorn's h11 protocol, within the connection limits."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self.limits = worker_limits()
-
-    def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
-        if self.refuse_over_cap(transport):
-            return
-        super().connection_made(transport)
-        self.count_request()
-        self.head_begins()
-        self.watch_pending_head()
-
-    def connection_lost(self, exc: Exception | None) -> None:
-        self.forget_timers()
-        if not self.refused:
-            super().connection_lost(exc)
 
     def data_received(self, data: bytes) -> None:
         if self.refused:
