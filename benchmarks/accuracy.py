@@ -212,6 +212,69 @@ def euler_in(rng: np.random.Generator, n: int) -> Measured:
     return Measured(*(np.concatenate(p) for p in zip(*parts, strict=True)), labels.__getitem__)
 
 
+def davenport_in(rng: np.random.Generator, n: int) -> Measured:
+    """Davenport angles (random axes, extrinsic order) at and near gimbal lock -> rotation."""
+    axes, lam = ref.davenport_axes(rng, n)
+    angles = ref.davenport_lock_angles(rng, lam)
+    got = core.quaternion_from_davenport(axes, angles, intrinsic=False)
+    scipy_q = np.array(
+        [
+            Rotation.from_davenport(a, "extrinsic", b).as_quat(scalar_first=True)
+            for a, b in zip(axes, angles, strict=True)
+        ]
+    )
+    exact = [ref.from_davenport(a, b, intrinsic=False) for a, b in zip(axes, angles, strict=True)]
+    return Measured(
+        *_q_errors(exact, got, scipy_q),
+        lambda i: f"axes={_rows(axes.reshape(n, 9), i)} angles={_rows(angles, i)}",
+    )
+
+
+def davenport_out(target: str) -> Callable[[np.random.Generator, int], Measured]:
+    """Quaternion -> Davenport angles about random axes, measured by the rotation the
+    angles reproduce, intrinsic and extrinsic alike."""
+
+    def run(rng: np.random.Generator, n: int) -> Measured:
+        axes, lam = ref.davenport_axes(rng, n)
+        intrinsic = np.arange(n) % 2 == 1
+        if target == "lock":
+            # For the intrinsic half the same axes reversed: its extrinsic order is theirs.
+            angles = ref.davenport_lock_angles(rng, lam)
+            axes[intrinsic] = axes[intrinsic][:, ::-1]
+            angles[intrinsic] = angles[intrinsic][:, ::-1]
+            exact = [
+                ref.from_davenport(a, b, intrinsic=bool(i))
+                for a, b, i in zip(axes, angles, intrinsic, strict=True)
+            ]
+            q = np.array([ref.to_float(e) for e in exact])
+        else:
+            q = ref.quaternions_near(rng, n, target)
+        exact_all, got_all, sp_all = [], [], []
+        for flag in (False, True):
+            rows = np.nonzero(intrinsic == flag)[0]
+            order = "intrinsic" if flag else "extrinsic"
+            for row in rows:
+                out, _ = core.davenport_from_quaternion(q[row], axes[row], intrinsic=flag)
+                sp = Rotation.from_quat(q[row], scalar_first=True).as_davenport(
+                    axes[row], order, suppress_warnings=True
+                )
+                exact_all.append(ref.from_quaternion(q[row]))
+                got_all.append(ref.from_davenport(axes[row], out, intrinsic=flag))
+                sp_all.append(ref.from_davenport(axes[row], sp, intrinsic=flag))
+        order_rows = np.concatenate([np.nonzero(~intrinsic)[0], np.nonzero(intrinsic)[0]])
+        return _described(
+            exact_all,
+            got_all,
+            sp_all,
+            lambda i: (
+                f"axes={_rows(axes.reshape(n, 9), int(order_rows[i]))} "
+                f"intrinsic={bool(intrinsic[order_rows[i]])} wxyz={_rows(q, int(order_rows[i]))}"
+            ),
+        )
+
+    return run
+
+
 def _conventions() -> list[tuple[str, bool]]:
     return [(seq, intrinsic) for seq in ref.SEQUENCES for intrinsic in (True, False)]
 
@@ -423,6 +486,11 @@ GROUPS: list[Group] = [
     Group("euler out, near 0 (24 conventions)", EULER_BOUND, euler_out("zero")),
     Group("euler out, near π (24 conventions)", EULER_BOUND, euler_out("pi")),
     Group("euler out, any rotation (24 conventions)", EULER_BOUND, euler_out("any")),
+    Group("davenport in, gimbal lock (random axes)", BOUND, davenport_in),
+    Group("davenport out, gimbal lock (random axes)", EULER_BOUND, davenport_out("lock")),
+    Group("davenport out, near 0 (random axes)", EULER_BOUND, davenport_out("zero")),
+    Group("davenport out, near π (random axes)", EULER_BOUND, davenport_out("pi")),
+    Group("davenport out, any rotation (random axes)", EULER_BOUND, davenport_out("any")),
     Group("matrix in, 1e-9 noise", BOUND, matrix_in("any", 1e-9)),
     Group("matrix in, 1e-9 noise, near 0", BOUND, matrix_in("zero", 1e-9)),
     Group("matrix in, 1e-9 noise, near π", BOUND, matrix_in("pi", 1e-9)),

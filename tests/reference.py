@@ -199,6 +199,28 @@ def from_euler(sequence: str, angles: Any, *, intrinsic: bool, degrees: bool = F
     return q
 
 
+def turn(axis: Sequence[Mpf], angle: Mpf) -> Quat:
+    """The rotation by ``angle`` (a context number) about a unit axis (context numbers)."""
+    half = angle / 2
+    sine = ctx.sin(half)
+    return (ctx.cos(half), sine * axis[0], sine * axis[1], sine * axis[2])
+
+
+def from_davenport(axes: Any, angles: Any, *, intrinsic: bool, degrees: bool = False) -> Quat:
+    """Rotation of Davenport angles: turns about the (exactly normalised) axes, in order,
+    q1 q2 q3 intrinsic, q3 q2 q1 extrinsic."""
+    rows = np.asarray(axes, dtype=np.float64).reshape(-1, 3)
+    values = np.asarray(angles, dtype=np.float64).ravel()
+    units = [normalize((_ZERO, *exact_vector(row, 3)))[1:] for row in rows]
+    turns = [turn(u, _angle(a, degrees)) for u, a in zip(units, values, strict=True)]
+    if not intrinsic:
+        turns.reverse()
+    q: Quat = turns[0]
+    for t in turns[1:]:
+        q = multiply(q, t)
+    return q
+
+
 # 3×3 matrices (tuples of row tuples) -----------------------------------------
 
 
@@ -351,6 +373,11 @@ def euler_error(exact_q: Quat, sequence: str, angles: Any, *, intrinsic: bool) -
     return float(angle_between(exact_q, from_euler(sequence, angles, intrinsic=intrinsic)))
 
 
+def davenport_error(exact_q: Quat, axes: Any, angles: Any, *, intrinsic: bool) -> float:
+    """How far the rotation the Davenport angles reproduce is from ``exact_q``."""
+    return float(angle_between(exact_q, from_davenport(axes, angles, intrinsic=intrinsic)))
+
+
 def vector_distance(exact_v: Sequence[Mpf], v: Any) -> Mpf:
     """|v − exact_v| of a float64 vector, as a context number (no underflow)."""
     got = exact_vector(v, 3)
@@ -473,6 +500,40 @@ def euler_lock_angles(rng: np.random.Generator, n: int, sequence: str) -> np.nda
     pairs = np.array([(a, b) for a in special for b in special])
     k = min(n, len(pairs))
     outer[:k] = pairs[:k]
+    return np.stack([outer[:, 0], middle, outer[:, 1]], axis=1)
+
+
+#: λ (from the first axis to the third) of random Davenport axis sets: proper Euler,
+#: Tait–Bryan, the third opposite the first, then random in (−π, π].
+DAVENPORT_LAMBDAS = (0.0, np.pi / 2, -np.pi / 2, np.pi)
+
+
+def davenport_axes(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """n random sets of 3 unit axes, consecutive ones orthogonal (to rounding), and the
+    λ of each, from the first to the third: the special values first, then random."""
+    lam = rng.uniform(-np.pi, np.pi, size=n)
+    k = min(n, len(DAVENPORT_LAMBDAS))
+    lam[:k] = DAVENPORT_LAMBDAS[:k]
+    n1 = rng.normal(size=(n, 3))
+    n1 /= np.linalg.norm(n1, axis=1, keepdims=True)
+    n2 = np.cross(n1, rng.normal(size=(n, 3)))
+    n2 /= np.linalg.norm(n2, axis=1, keepdims=True)
+    e3 = np.cross(n1, n2)
+    n3 = np.cos(lam)[:, None] * n1 + np.sin(lam)[:, None] * e3
+    n3 -= np.sum(n3 * n2, axis=1, keepdims=True) * n2
+    n3 /= np.linalg.norm(n3, axis=1, keepdims=True)
+    return np.stack([n1, n2, n3], axis=1), lam
+
+
+def davenport_lock_angles(rng: np.random.Generator, lam: np.ndarray) -> np.ndarray:
+    """Angle triples whose middle angle is at or within 1e-15..1e-6 of gimbal lock for
+    axes with these λ (extrinsic order): −λ, or π − λ, in the core's range."""
+    n = len(lam)
+    folded = np.where(lam < 0, lam + np.pi, lam)  # the third axis negated for λ < 0
+    low = rng.random(n) < 0.5
+    gap = np.abs(offsets(rng, n, LOCK_OFFSETS))
+    middle = np.where(low, -folded + gap, np.pi - folded - gap)
+    outer = rng.uniform(-np.pi, np.pi, size=(n, 2))
     return np.stack([outer[:, 0], middle, outer[:, 1]], axis=1)
 
 

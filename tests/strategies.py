@@ -13,6 +13,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numpy as np
+from hypothesis import assume
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 
@@ -259,6 +260,76 @@ def short_euler(draw: st.DrawFn) -> tuple[str, bool, FloatArray]:
     sequence = draw(st.sampled_from(SHORT_SEQUENCES))
     values = draw(st.lists(all_angles, min_size=len(sequence), max_size=len(sequence)))
     return sequence, draw(st.booleans()), np.array(values)
+
+
+# --- Davenport angles -------------------------------------------------------------------
+
+
+def _orthogonal_unit(axis: FloatArray, other: FloatArray) -> FloatArray | None:
+    cross = np.cross(axis, other)
+    size = float(np.linalg.norm(cross))
+    return cross / size if size > 1e-3 else None
+
+
+@st.composite
+def davenport_axes(draw: st.DrawFn) -> FloatArray:
+    """3 axes, consecutive ones orthogonal to rounding, not normalised (lengths 1e-3..1e3).
+
+    The angle λ from the first to the third axis is random, or one of 0, ±π/2, π
+    (proper Euler, Tait–Bryan, the third axis opposite the first); coordinate
+    axes, signed, in a fifth of the cases.
+    """
+    if draw(st.integers(0, 4)) == 0:
+        first, second = draw(st.permutations([0, 1, 2]))[:2]
+        signs = draw(st.tuples(*[st.sampled_from([1.0, -1.0])] * 3))
+        third = draw(st.sampled_from([first, 3 - first - second]))
+        picks = np.eye(3)[[first, second, third]]
+        return np.asarray(picks * np.array(signs)[:, None], dtype=np.float64)
+    n1 = draw(unit_vectors(3))
+    n2 = _orthogonal_unit(n1, draw(unit_vectors(3)))
+    assume(n2 is not None)
+    assert n2 is not None
+    e3 = np.cross(n1, n2)
+    lam = draw(st.one_of(st.sampled_from([0.0, math.pi / 2, -math.pi / 2, math.pi]), angles))
+    n3 = math.cos(lam) * n1 + math.sin(lam) * e3
+    n3 = n3 - np.dot(n3, n2) * n2  # orthogonal to n2 to rounding
+    n3 = n3 / np.linalg.norm(n3)
+    lengths = draw(st.tuples(*[log_uniform(1e-3, 1e3)] * 3))
+    return np.stack([n1, n2, n3]) * np.array(lengths)[:, None]
+
+
+def davenport_lambda(axes: FloatArray, intrinsic: bool) -> float:
+    """λ in [0, π] (to 1e-15) of the core's method: the third axis negated where
+    sin λ < −1e-15, of the axes as the core normalises them."""
+    from service.core import output_axes
+
+    units = np.asarray(output_axes(axes))
+    n1, n2, n3 = units[::-1] if intrinsic else units
+    e3 = np.cross(n1, n2)
+    sine, cosine = float(np.dot(n3, e3)), float(np.dot(n3, n1))
+    if sine < -1e-15:
+        sine, cosine = -sine, -cosine
+    if sine < 0 and cosine < 0:
+        return math.pi + math.atan2(-sine, -cosine)
+    return math.atan2(sine, cosine)
+
+
+@st.composite
+def davenport_angles(draw: st.DrawFn) -> tuple[FloatArray, bool, FloatArray]:
+    """(axes, intrinsic, angles): any angles, or the middle one at or near gimbal lock
+    (−λ or π − λ, offsets 0 and 1e-15..1e-6), the others anywhere in (−π, π]."""
+    axes = draw(davenport_axes())
+    intrinsic = draw(st.booleans())
+    lam = davenport_lambda(axes, intrinsic)
+    first = draw(st.floats(-math.pi, math.pi))
+    third = draw(st.floats(-math.pi, math.pi))
+    kind = draw(st.integers(0, 2))
+    if kind == 0:
+        middle = draw(angles)
+    else:
+        offset = draw(gimbal_offsets)
+        middle = -lam + offset if kind == 1 else math.pi - lam - offset
+    return axes, intrinsic, np.array([first, middle, third])
 
 
 # --- batches ----------------------------------------------------------------------------

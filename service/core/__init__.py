@@ -5,7 +5,7 @@ extrinsic, output ranges, units) are stated once, in ``docs/conventions.md``;
 each module's docstring says how it implements its part of them.
 
 Layout: one module per representation (:mod:`.unit` for quaternions as
-rotations, :mod:`.matrix`, :mod:`.euler`, :mod:`.axis_angle`,
+rotations, :mod:`.matrix`, :mod:`.euler` and :mod:`.davenport`, :mod:`.axis_angle`,
 :mod:`.rotation_vector`), :mod:`.operations` on rotations, :mod:`.quaternion`
 for the general quaternion algebra; underneath, :mod:`.kernels` (one formula
 for one item and for a batch), :mod:`.angles` and :mod:`.exact` (exact
@@ -23,6 +23,7 @@ from .axis_angle import (
     quaternion_from_axis_angle,
     rotation_vector_from_quaternion,
 )
+from .davenport import davenport_from_quaternion, output_axes, quaternion_from_davenport
 from .errors import InvalidValueError
 from .euler import (
     euler_from_quaternion,
@@ -51,6 +52,7 @@ __all__ = [
     "checked_array",
     "common_batch",
     "compose",
+    "davenport_from_quaternion",
     "degrees_from_radians",
     "euler_from_quaternion",
     "euler_from_quaternion_one",
@@ -58,11 +60,13 @@ __all__ = [
     "inverse",
     "matrix_from_quaternion",
     "mrp_from_quaternion",
+    "output_axes",
     "parse_sequence",
     "power",
     "product",
     "quaternion",
     "quaternion_from_axis_angle",
+    "quaternion_from_davenport",
     "quaternion_from_euler",
     "quaternion_from_euler_one",
     "quaternion_from_gibbs",

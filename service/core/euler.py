@@ -13,34 +13,33 @@ Euler sequences (first = last, e.g. zxz) give it in [0, π]; the first and
 third angles are in (−π, π]. Where the middle angle sits at its singular
 value (±π/2, or 0 and π) only the sum or the difference of the other two is
 defined: gimbal lock. The flag ``gimbal_lock`` is raised within
-``GIMBAL_LOCK_WINDOW`` of it; where the middle angle is within
-``THIRD_ANGLE_ZERO_WINDOW`` of it, the third angle is set to 0 and the first
-carries the whole turn. The angles always reproduce the rotation.
+``GIMBAL_LOCK_WINDOW`` (:mod:`.davenport`) of it; where the middle angle is
+within ``THIRD_ANGLE_ZERO_WINDOW`` of it, the third angle is set to 0 and
+the first carries the whole turn. The angles always reproduce the rotation.
 
 Method: Bernardes & Viollet (2022), "Quaternion to Euler angles conversion:
 A direct, general and computationally efficient method", PLoS ONE 17(11).
 It reads all three angles off the quaternion with atan2, never asin, so it
 is exact at and near gimbal lock and works for all twelve sequences alike.
+Euler angles are Davenport angles about coordinate axes (:mod:`.davenport`),
+and are read by its code, with the quaternion's components in the axes'
+frame picked instead of computed.
 """
 
 from __future__ import annotations
 
-import math
 from itertools import pairwise
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .angles import half_turn_sincos, wrap
+from .angles import half_turn_sincos
 from .arrays import FloatArray
+from .davenport import angles_in_frame, product_of_turns
 from .errors import InvalidValueError
-from .exact import degrees_from_radians
 from .kernels import Kernel, kernel
-from .quaternion import hamilton
 
-GIMBAL_LOCK_WINDOW = 1e-7
-THIRD_ANGLE_ZERO_WINDOW = 0.5e-15
 _AXES = "xyz"
 
 
@@ -73,12 +72,7 @@ def _from_euler(
         parts = [cosine, 0.0, 0.0, 0.0]
         parts[1 + _AXES.index(letter)] = sine
         turns.append(tuple(parts))
-    if not intrinsic:
-        turns.reverse()
-    q = turns[0]
-    for turn in turns[1:]:
-        q = hamilton(xp, q, turn)
-    return q
+    return product_of_turns(xp, turns, intrinsic=intrinsic)
 
 
 #: Euler angles to unit quaternions: one kernel per number of angles (their item
@@ -113,57 +107,22 @@ def quaternion_from_euler_one(
 def _to_euler(
     xp: Any, q: tuple[Any, ...], *, sequence: str, intrinsic: bool, degrees: bool = False
 ) -> tuple[tuple[Any, Any, Any], Any]:
-    # The method is stated for extrinsic sequences; an intrinsic sequence is the
-    # extrinsic one reversed, with its angles reversed.
+    # Davenport angles about coordinate axes, their frame components picked rather
+    # than computed. An intrinsic sequence is the extrinsic one reversed.
     ext = sequence if not intrinsic else sequence[::-1]
     i, j, k = (_AXES.index(letter) for letter in ext)
     proper = i == k
     if proper:
         k = 3 - i - j
-    sign = (i - j) * (j - k) * (k - i) // 2  # +1 for an even permutation of xyz
-    w = q[0]
-    qi, qj, qk = q[1 + i], q[1 + j], q[1 + k] * sign
-    if proper:
-        a, b, c, d = w, qi, qj, qk
-    else:
-        a, b, c, d = w - qj, qi + qk, qj + w, qk - qi
-    middle = 2 * xp.arctan2(xp.hypot(c, d), xp.hypot(a, b))  # in [0, π]
-    half_sum = xp.arctan2(b, a)
-    half_difference = xp.arctan2(d, c)
-    if not proper:
-        middle = middle - math.pi / 2
-        singular_low, singular_high = -math.pi / 2, math.pi / 2
-    else:
-        singular_low, singular_high = 0.0, math.pi
-    distance_low = xp.abs(middle - singular_low)
-    distance_high = xp.abs(middle - singular_high)
-    gimbal_lock = (distance_low <= GIMBAL_LOCK_WINDOW) | (distance_high <= GIMBAL_LOCK_WINDOW)
-    at_low = distance_low <= THIRD_ANGLE_ZERO_WINDOW
-    at_high = distance_high <= THIRD_ANGLE_ZERO_WINDOW
-
-    # ext_first / ext_last are the angles about ext[0] / ext[2].
-    ext_first = half_sum - half_difference
-    ext_last = half_sum + half_difference
-    # At the singular point only first + last (low) or last − first (high)
-    # is defined; the angle that is reported third is set to 0. Reported
-    # third is ext_last for an extrinsic sequence, ext_first for an intrinsic one.
-    locked = at_low | at_high
-    if intrinsic:
-        ext_last = xp.where(at_low, 2 * half_sum, xp.where(at_high, 2 * half_difference, ext_last))
-        ext_first = xp.where(locked, 0.0, ext_first)
-    else:
-        ext_first = xp.where(
-            at_low, 2 * half_sum, xp.where(at_high, -2 * half_difference, ext_first)
-        )
-        ext_last = xp.where(locked, 0.0, ext_last)
-    if not proper:
-        ext_last = sign * ext_last
-    first, last = (ext_last, ext_first) if intrinsic else (ext_first, ext_last)
-    angles = (wrap(xp, first), middle, wrap(xp, last))
-    if degrees:
-        angles = tuple(degrees_from_radians(angle) for angle in angles)
-    first, middle, last = (angle + 0.0 for angle in angles)
-    return (first, middle, last), gimbal_lock
+    sign = (i - j) * (j - k) * (k - i) // 2  # e_i × e_j = sign e_k
+    frame_q = (q[0], q[1 + i], q[1 + j], q[1 + k] * sign)
+    if proper:  # n3 = n1: λ = 0
+        cos_lambda, sin_lambda, flip = 1.0, 0.0, 1.0
+    else:  # n3 = e_k = sign e3: λ = π/2 about sign e3
+        cos_lambda, sin_lambda, flip = 0.0, 1.0, float(sign)
+    return angles_in_frame(
+        xp, frame_q, cos_lambda, sin_lambda, flip, intrinsic=intrinsic, degrees=degrees
+    )
 
 
 #: Unit quaternions to (angles, gimbal_lock) of a 3-letter sequence (parsed, for output),
