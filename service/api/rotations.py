@@ -110,13 +110,25 @@ def rotation_quaternion(rotation: BaseModel, path: Path, passive: bool, batches:
 
 
 def _kind(rotation: BaseModel) -> tuple[Any, ...]:
-    """Single rotations of one kind convert together: same type, arrays given and options."""
+    """Single rotations of one kind convert together: same type, options, and arrays given
+    and of one shape (Davenport angles about 2 axes do not stack with 3)."""
     names = {name for name, _ in array_fields(type(rotation))}
     options = tuple(
-        (name, getattr(rotation, name) is None if name in names else getattr(rotation, name))
+        (name, _item_shape(getattr(rotation, name)) if name in names else getattr(rotation, name))
         for name in type(rotation).model_fields
     )
     return (type(rotation), options)
+
+
+def _item_shape(item: Any) -> tuple[int, ...] | None:
+    """The shape of a single item (nested tuples of floats), or None if it is not given."""
+    if item is None:
+        return None
+    shape = []
+    while isinstance(item, tuple):
+        shape.append(len(item))
+        item = item[0] if item else None
+    return tuple(shape)
 
 
 def rotation_quaternions(
@@ -165,15 +177,19 @@ def _group_quaternions(
 def output_options(output: OutputSpec, convention: str) -> tuple[set[str], OutputOptions]:
     """The representations an answer includes, and how it writes them."""
     include = set(output.include)
-    euler = output.euler
+    euler, davenport = output.euler, output.davenport
     if euler is not None:
         include.add("euler")
+    if davenport is not None:
+        include.add("davenport")
     options = OutputOptions(
         passive=convention == "passive",
         degrees=output.degrees,
         quaternion_order=output.quaternion_order,
         euler_sequence="zyx" if euler is None else euler.sequence,
         euler_intrinsic=True if euler is None else euler.intrinsic,
+        davenport_axes=None if davenport is None else davenport.axes,
+        davenport_intrinsic=True if davenport is None else davenport.intrinsic,
     )
     return include, options
 

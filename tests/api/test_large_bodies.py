@@ -165,6 +165,15 @@ def test_matrix_and_euler_bodies(rows: str) -> None:
     same_outcome(rs.ConvertRequest, f'{{"rotation": {euler}}}'.encode())
 
 
+@given(array_text(3), st.sampled_from(["[1, 2, 3]", "[[1, 2], [3, 4]]", "[]", "[[]]", "[1]"]))
+def test_davenport_bodies(rows: str, angles: str) -> None:
+    sets = "[" + ",".join([rows] * 2) + "]"
+    for axes in (rows, sets):
+        davenport = f'{{"type": "davenport", "axes": {axes}, "angles": {angles}, '
+        davenport += '"intrinsic": true}'
+        same_outcome(rs.ConvertRequest, f'{{"rotation": {davenport}}}'.encode())
+
+
 @given(array_text(1))
 def test_angle_batches(rows: str) -> None:
     flat = rows.replace("[", "").replace("]", "")

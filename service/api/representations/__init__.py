@@ -18,7 +18,7 @@ from pydantic import Field, create_model
 from typing_extensions import TypeAliasType
 
 from ..schemas.base import Omittable, ResponseModel
-from . import axis_angle, euler, gibbs, matrix, mrp, quaternion, rotation_vector
+from . import axis_angle, davenport, euler, gibbs, matrix, mrp, quaternion, rotation_vector
 from .base import MANY, ONE, OutputOptions, Representation, Run, run_for
 
 REGISTRY: tuple[Representation, ...] = (
@@ -27,6 +27,7 @@ REGISTRY: tuple[Representation, ...] = (
     axis_angle.REPRESENTATION,
     rotation_vector.REPRESENTATION,
     euler.REPRESENTATION,
+    davenport.REPRESENTATION,
     mrp.REPRESENTATION,
     gibbs.REPRESENTATION,
 )

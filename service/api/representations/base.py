@@ -44,6 +44,9 @@ class OutputOptions:
     quaternion_order: str
     euler_sequence: str
     euler_intrinsic: bool
+    #: The normalised axes of output.davenport (3 rows), when it is given.
+    davenport_axes: Any = None
+    davenport_intrinsic: bool = True
 
 
 #: (rotation model, run, passive) -> unit quaternion(s): a 4-tuple or an (N, 4) array.

@@ -67,26 +67,34 @@ class EulerRotation(StrictModel):
     @model_validator(mode="after")
     def _one_angle_per_letter(self) -> EulerRotation:
         count = len(self.sequence)
-        angles = self.angles
-        got = angles.shape[1:] if isinstance(angles, np.ndarray) else (len(angles),)
-        if isinstance(angles, np.ndarray) and angles.size == 0:
-            self.angles = angles.reshape(0, count)
-        elif got != (count,):
-            shown = f"a batch of N × {got[0]}" if isinstance(angles, np.ndarray) else None
-            error = PydanticCustomError(
-                "array_shape",
-                "expected {expected} or a batch of N × {count}, got {got}",
-                {
-                    "expected": f"{count} angles (one per letter of {self.sequence!r})",
-                    "count": count,
-                    "got": shown or describe(list(angles)),
-                    "where": (),
-                },
-            )
-            raise ValidationError.from_exception_data(
-                type(self).__name__, [{"type": error, "loc": ("angles",), "input": angles}]
-            )
+        self.angles = one_angle_each(
+            self, self.angles, count, f"{count} angles (one per letter of {self.sequence!r})"
+        )
         return self
+
+
+def one_angle_each(model: StrictModel, angles: Any, count: int, expected: str) -> Any:
+    """``angles`` if it holds ``count`` angles (or is a batch of N such lists; an empty
+    batch is shaped N × count), else the one error at ``/angles``."""
+    got = angles.shape[1:] if isinstance(angles, np.ndarray) else (len(angles),)
+    if isinstance(angles, np.ndarray) and angles.size == 0:
+        return angles.reshape(0, count)
+    if got == (count,):
+        return angles
+    shown = f"a batch of N × {got[0]}" if isinstance(angles, np.ndarray) else None
+    error = PydanticCustomError(
+        "array_shape",
+        "expected {expected} or a batch of N × {count}, got {got}",
+        {
+            "expected": expected,
+            "count": count,
+            "got": shown or describe(list(angles)),
+            "where": (),
+        },
+    )
+    raise ValidationError.from_exception_data(
+        type(model).__name__, [{"type": error, "loc": ("angles",), "input": angles}]
+    )
 
 
 def _to_quaternion(rotation: EulerRotation, run: Run, passive: bool) -> Any:

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import ConfigDict, Field, field_validator
+from pydantic import ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic.config import JsonDict
+from pydantic_core import PydanticCustomError
 from typing_extensions import TypeAliasType
 
 from ... import core
 from ..representations import DEFAULT_INCLUDE, OutputKind, Rotation, RotationResult
 from ..representations.axis_angle import VECTOR
+from ..representations.davenport import DavenportOutputSpec
 from ..representations.euler import OUTPUT_SEQUENCE_PATTERN
 from .base import OUTLINED_LIST, Omittable, ResponseModel, StrictModel
 
@@ -94,12 +96,28 @@ class OutputSpec(StrictModel):
         description="Euler output sequence; giving it includes euler.",
         examples=[{"sequence": "zxz", "intrinsic": False}],
     )
+    davenport: Omittable[DavenportOutputSpec] = Field(
+        None,
+        description="The axes of Davenport output; giving it includes davenport, which needs it.",
+        examples=[{"axes": [[0, 0, 1], [0, 1, 0], [1, 0, 0]], "intrinsic": True}],
+    )
     degrees: bool = Field(
         False,
-        description="Output angles in degrees: Euler angles, axis_angle.angle and the length "
-        "of rotation_vector.",
+        description="Output angles in degrees: Euler and Davenport angles, axis_angle.angle "
+        "and the length of rotation_vector.",
         examples=[True],
     )
+
+    @model_validator(mode="after")
+    def _davenport_axes_given(self) -> OutputSpec:
+        if "davenport" in self.include and self.davenport is None:
+            fault = PydanticCustomError(
+                "missing", "required: output.include names davenport, which needs its axes"
+            )
+            raise ValidationError.from_exception_data(
+                type(self).__name__, [{"type": fault, "loc": ("davenport",), "input": None}]
+            )
+        return self
 
 
 OutputField = Annotated[

@@ -1,0 +1,162 @@
+"""Davenport angles: ``{"type": "davenport", "axes": [[..], ..], "angles": [..], "intrinsic": b}``.
+
+Turns about 1 to 3 given axes (consecutive ones orthogonal), one set for all
+rotations or N × k × 3, one set per rotation. Out: about the 3 axes of
+``output.davenport`` (one set for the whole answer).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import Field, ValidationError, model_validator
+from pydantic_core import PydanticCustomError
+
+from ...core import InvalidValueError, output_axes
+from ...core.davenport import FROM_DAVENPORT, TO_DAVENPORT
+from ..schemas.arrays import ANY_LENGTH, ItemArray
+from ..schemas.base import ResponseModel, StrictModel, fixed_size
+from .axis_angle import VECTOR
+from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .euler import ANGLES, FLAGS_DESCRIPTION, BooleanOrBatch, one_angle_each
+
+AXES = ItemArray(
+    "Axes",
+    (ANY_LENGTH, 3),
+    "1 to 3 axes [[x, y, z], ...]",
+    "1 to 3 axes [[x, y, z], ...], each next one orthogonal to the one before it.",
+)
+MAX_AXES = 3
+#: Three axes as one 3 × 3 array (rows), for output.
+AxisSet = Annotated[
+    tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]],
+    fixed_size((3, 3), "Three axes [[x, y, z], ...] (rows), each next one orthogonal."),
+]
+EXAMPLE_AXES = [[0, 0, 1], [0, 1, 0], [1, 0, 0]]
+
+
+def _axis_count(model: StrictModel, axes: Any, angles: Any) -> int:
+    """How many axes ``axes`` holds (an empty batch takes the angles' count), else 422."""
+    count = axes.shape[1] if isinstance(axes, np.ndarray) else len(axes)
+    if isinstance(axes, np.ndarray) and axes.shape[0] == 0:
+        count = angles.shape[1] if isinstance(angles, np.ndarray) else len(angles)
+        count = count or 1
+    if count <= MAX_AXES:
+        return int(count)
+    error = PydanticCustomError(
+        "array_shape", "expected 1 to 3 axes, got {got}", {"got": count, "where": ()}
+    )
+    raise ValidationError.from_exception_data(
+        type(model).__name__, [{"type": error, "loc": ("axes",), "input": axes}]
+    )
+
+
+class DavenportRotation(StrictModel):
+    """Turns about 1 to 3 given axes, each next one orthogonal to the one before it."""
+
+    type: Literal["davenport"] = Field(description=TYPE_DESCRIPTION, examples=["davenport"])
+    axes: Annotated[Any, AXES] = Field(
+        description="The axes (normalised on input; consecutive ones orthogonal to 1e-7), "
+        "or N sets of them (N × k × 3), one per rotation.",
+        examples=[EXAMPLE_AXES],
+    )
+    angles: Annotated[Any, ANGLES] = Field(
+        description="One angle per axis, or N such lists.", examples=[[0.1, 0.2, 0.3]]
+    )
+    intrinsic: bool = Field(
+        description="Required. true: each turn about the axes moved by the turns before "
+        "(q = q1 q2 q3); false: about the fixed axes (q = q3 q2 q1).",
+        examples=[True],
+    )
+    degrees: bool = Field(False, description=DEGREES_DESCRIPTION, examples=[False])
+
+    @model_validator(mode="after")
+    def _one_angle_per_axis(self) -> DavenportRotation:
+        count = _axis_count(self, self.axes, self.angles)
+        if isinstance(self.axes, np.ndarray) and self.axes.shape[0] == 0:
+            self.axes = self.axes.reshape(0, count, 3)
+        self.angles = one_angle_each(self, self.angles, count, f"{count} angles (one per axis)")
+        return self
+
+
+def _to_quaternion(rotation: DavenportRotation, run: Run, passive: bool) -> Any:
+    count = rotation.angles.shape[1] if isinstance(rotation.angles, np.ndarray) else None
+    return run(
+        FROM_DAVENPORT[count or len(rotation.angles)],
+        rotation.axes,
+        rotation.angles,
+        intrinsic=rotation.intrinsic,
+        degrees=rotation.degrees,
+    )
+
+
+class DavenportOutputSpec(StrictModel):
+    """The axes to report the rotation's Davenport angles about."""
+
+    axes: AxisSet = Field(
+        description="3 axes (normalised here), each next one orthogonal to the one before it.",
+        examples=[EXAMPLE_AXES],
+    )
+    intrinsic: bool = Field(
+        True, description="About the moving axes (true) or the fixed axes.", examples=[True]
+    )
+
+    @model_validator(mode="after")
+    def _orthogonal_axes(self) -> DavenportOutputSpec:
+        try:
+            self.axes = output_axes.one(self.axes)
+        except InvalidValueError as error:
+            fault = PydanticCustomError("value_error", "{reason}", {"reason": error.reason})
+            raise ValidationError.from_exception_data(
+                type(self).__name__,
+                [{"type": fault, "loc": ("axes", *error.path), "input": self.axes}],
+            ) from None
+        return self
+
+
+class DavenportOut(ResponseModel):
+    """Davenport angles of the rotation about the axes asked for."""
+
+    axes: AxisSet = Field(description="The axes, normalised.", examples=[EXAMPLE_AXES])
+    intrinsic: bool = Field(description="About the moving axes (true) or fixed.", examples=[True])
+    angles: Annotated[Any, VECTOR] = Field(
+        description="First and third in (−π, π]; middle in [−λ, π − λ] (λ >= 0) or "
+        "[−π − λ, −λ] (λ < 0), λ the angle from the first axis to the third about "
+        "first × second (as scipy's).",
+        examples=[[1.5707963267948966, 0, 0]],
+    )
+    gimbal_lock: BooleanOrBatch = Field(description=FLAGS_DESCRIPTION, examples=[False])
+
+
+def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
+    angles, lock = run(
+        TO_DAVENPORT,
+        q,
+        options.davenport_axes,
+        intrinsic=options.davenport_intrinsic,
+        degrees=options.degrees,
+    )
+    return {
+        "axes": options.davenport_axes,
+        "intrinsic": options.davenport_intrinsic,
+        "angles": angles,
+        "gimbal_lock": lock.astype(bool) if isinstance(lock, np.ndarray) else bool(lock),
+    }
+
+
+REPRESENTATION = Representation(
+    tag="davenport",
+    model=DavenportRotation,
+    to_quaternion=_to_quaternion,
+    from_quaternion=_from_quaternion,
+    output_model=DavenportOut,
+    output_description="Davenport angles about the axes of output.davenport (which it needs).",
+    output_example={
+        "axes": EXAMPLE_AXES,
+        "intrinsic": True,
+        "angles": [1.5707963267948966, 0, 0],
+        "gimbal_lock": False,
+    },
+    default_output=False,
+)
