@@ -161,8 +161,11 @@ def _tag(model: type[BaseModel]) -> Any:
 
 def one_array(answer: Any, members: str) -> Any:
     """The single array of an answer, or 406 naming what a .npy answer can hold."""
-    while isinstance(answer, dict) and len(answer) == 1:  # {"quaternion": {"wxyz": ...}}
-        answer = next(iter(answer.values()))
+    while isinstance(answer, dict):  # {"quaternion": {"wxyz": ..., "algebra": "jpl"}}
+        arrays = [value for value in answer.values() if not isinstance(value, str)]
+        if len(arrays) != 1:
+            break
+        answer = arrays[0]
     if hasattr(answer, "blocks"):  # computed a block at a time: all of it, for one file
         blocks = list(answer.blocks())
         answer = np.concatenate(blocks) if blocks else np.empty((0,))

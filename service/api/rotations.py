@@ -186,6 +186,7 @@ def output_options(output: OutputSpec, convention: str) -> tuple[set[str], Outpu
         passive=convention == "passive",
         degrees=output.degrees,
         quaternion_order=output.quaternion_order,
+        quaternion_algebra=output.quaternion_algebra,
         euler_sequence="zyx" if euler is None else euler.sequence,
         euler_intrinsic=True if euler is None else euler.intrinsic,
         davenport_axes=None if davenport is None else davenport.axes,

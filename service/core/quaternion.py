@@ -80,6 +80,13 @@ def product(factors: FloatArray) -> FloatArray:
         return np.asarray(np.ldexp(mantissa[0], np.clip(exponent[0], -2200, 2200)[..., None]))
 
 
+def jpl_product(factors: FloatArray) -> FloatArray:
+    """The JPL product ``factors[0] ⊗ factors[1] ⊗ ⋯`` in written order, the same
+    components read as Hamilton's (scalar first here): ij = −k, so p ⊗ q is the
+    Hamilton product q p (Breckenridge 1979; Trawny and Roumeliotis 2005, eq. 8)."""
+    return product(np.asarray(factors)[::-1])
+
+
 def hamilton(xp: Any, p: tuple[Any, ...], q: tuple[Any, ...]) -> tuple[Any, ...]:
     """The Hamilton product p q = p0 q0 − p·q + p0 q + q0 p + p × q, by components."""
     p0, p1, p2, p3 = p

@@ -374,7 +374,19 @@ def test_a_large_uniform_list_is_read_as_columns() -> None:
     parsed = parse(qs.MultiplyRequest, orjson.dumps({"factors": factors}), LIMIT)
     assert isinstance(parsed.factors, UniformItems)
     assert parsed.factors.arrays["xyzw"].shape == (10_000, 4)
-    assert plain(parsed.factors[1]) == {"wxyz": None, "xyzw": [1.0, 2.0, 3.0, 4e-300]}
+    assert plain(parsed.factors[1]) == {
+        "wxyz": None,
+        "xyzw": [1.0, 2.0, 3.0, 4e-300],
+        "algebra": "hamilton",
+    }
+    # An algebra is part of an item's kind: JPL items are read as columns with theirs,
+    # items of two algebras are not one like list.
+    jpl = [{**factor, "algebra": "jpl"} for factor in factors]
+    parsed = parse(qs.MultiplyRequest, orjson.dumps({"factors": jpl}), LIMIT)
+    assert isinstance(parsed.factors, UniformItems) and parsed.factors[7].algebra == "jpl"
+    mixed = jpl[:-1] + factors[-1:]
+    parsed = parse(qs.MultiplyRequest, orjson.dumps({"factors": mixed}), LIMIT)
+    assert not isinstance(parsed.factors, UniformItems)
     rotations = [
         {"type": "quaternion", "wxyz": [1, 0, 0, 0]},
         {"type": "matrix", "matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]},

@@ -10,8 +10,9 @@ import numpy as np
 from ... import core
 from ...core import InvalidValueError
 from ...core.arrays import FloatArray
-from ...wire.problems import Path, problem_from_core
+from ...wire.problems import Path, invalid, problem_from_core
 from ..endpoint import Operation
+from ..representations.quaternion import labelled
 from ..rotations import Batches
 from ..schemas import quaternions as qs
 from ..uniform_lists import UniformItems
@@ -42,10 +43,25 @@ def _stack(values: Sequence[qs.QuaternionValue], path: Path, batches: Batches) -
     return np.stack([core.broadcast_to_batch(q, 1, batches.size) for q in arrays])
 
 
-def _answer(q: FloatArray, order: str, path: Path, operation: str) -> dict[str, Any]:
+def _algebra(values: Sequence[qs.QuaternionValue], path: Path) -> str:
+    """The one algebra of a list's quaternions, or 422 at the first that differs."""
+    if isinstance(values, UniformItems):  # items differing only in their numbers
+        return str(getattr(values.template, "algebra", "hamilton"))
+    algebra = values[0].algebra
+    for index, value in enumerate(values):
+        if value.algebra != algebra:
+            raise invalid(
+                (*path, index, "algebra"),
+                f"{value.algebra}, where the first is {algebra}: one algebra per request",
+            )
+    return str(algebra)
+
+
+def _answer(q: FloatArray, order: str, path: Path, operation: str, algebra: str) -> dict[str, Any]:
     require_finite(q, path, f"the {operation} is not finite in float64 (it overflows)")
     q = q + 0.0  # no -0.0 on the wire
-    return {"quaternion": {"wxyz": q} if order == "wxyz" else {"xyzw": core.wxyz_to_xyzw(q)}}
+    written = {"wxyz": q} if order == "wxyz" else {"xyzw": core.wxyz_to_xyzw(q)}
+    return {"quaternion": labelled(written, algebra)}
 
 
 def _one(
@@ -59,13 +75,19 @@ def _one(
 
 
 def multiply(request: qs.MultiplyRequest, batches: Batches) -> dict[str, Any]:
-    product = core.quaternion.product(_stack(request.factors, ("factors",), batches))
-    return _answer(product, request.order, ("factors",), "product")
+    algebra = _algebra(request.factors, ("factors",))
+    factors = _stack(request.factors, ("factors",), batches)
+    if algebra == "jpl":
+        product = core.quaternion.jpl_product(factors)
+    else:
+        product = core.quaternion.product(factors)
+    return _answer(product, request.order, ("factors",), "product", algebra)
 
 
 def add(request: qs.AddRequest, batches: Batches) -> dict[str, Any]:
+    algebra = _algebra(request.terms, ("terms",))
     total = core.quaternion.total(_stack(request.terms, ("terms",), batches))
-    return _answer(total, request.order, ("terms",), "sum")
+    return _answer(total, request.order, ("terms",), "sum", algebra)
 
 
 def unary(name: str) -> Callable[[qs.UnaryRequest, Batches], dict[str, Any]]:
@@ -73,8 +95,10 @@ def unary(name: str) -> Callable[[qs.UnaryRequest, Batches], dict[str, Any]]:
     operation: Callable[[FloatArray], FloatArray] = getattr(core.quaternion, name)
 
     def run(request: qs.UnaryRequest, batches: Batches) -> dict[str, Any]:
+        # The same in both algebras: each is a series or a ratio in q alone, whose
+        # powers and conjugate do not depend on the sign of ij.
         result = _one(operation, request.quaternion, batches)
-        return _answer(result, request.order, ("quaternion",), name)
+        return _answer(result, request.order, ("quaternion",), name, request.quaternion.algebra)
 
     return run
 
@@ -90,7 +114,7 @@ def power(request: qs.QuaternionPowerRequest, batches: Batches) -> dict[str, Any
         return core.quaternion.power(q, request.exponent)
 
     result = _one(raise_to, request.quaternion, batches)
-    return _answer(result, request.order, ("quaternion",), "power")
+    return _answer(result, request.order, ("quaternion",), "power", request.quaternion.algebra)
 
 
 PREFIX = "/v1/quaternions"
@@ -105,8 +129,9 @@ def _operation(
 OPERATIONS = (
     _operation(
         "multiply",
-        "Hamilton product",
-        "p q ⋯ of the factors in written order.",
+        "Product",
+        "p q ⋯ of the factors in written order: Hamilton's product, or JPL's for jpl "
+        "factors (p ⊗ q = the Hamilton q p).",
         qs.MultiplyRequest,
         qs.QuaternionResponse,
         multiply,

@@ -44,6 +44,7 @@ class OutputOptions:
     quaternion_order: str
     euler_sequence: str
     euler_intrinsic: bool
+    quaternion_algebra: str = "hamilton"
     #: The normalised axes of output.davenport (3 rows), when it is given.
     davenport_axes: Any = None
     davenport_intrinsic: bool = True

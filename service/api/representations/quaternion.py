@@ -6,6 +6,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
+from typing_extensions import TypeAliasType
 
 from ... import core
 from ..schemas.arrays import ItemArray
@@ -20,6 +21,21 @@ QUATERNION = ItemArray(
     expected_in=(("wxyz", "4 numbers [w, x, y, z]"), ("xyzw", "4 numbers [x, y, z, w]")),
 )
 HALF = 0.7071067811865476
+#: Hamilton's algebra (ij = k) or JPL's (ij = −k): see docs/conventions.md.
+QuaternionAlgebra = TypeAliasType(
+    "QuaternionAlgebra",
+    Annotated[
+        Literal["hamilton", "jpl"],
+        Field(
+            description="hamilton (ij = k) or jpl (ij = −k, Breckenridge; Trawny and "
+            "Roumeliotis). A JPL quaternion stands for the rotation of the Hamilton one with "
+            "the same components: its matrix C(q) is that rotation's passive matrix, and its "
+            "product p ⊗ q is the Hamilton q p.",
+            examples=["hamilton"],
+        ),
+    ],
+)
+ALGEBRA_DESCRIPTION = "The algebra its components are read in (hamilton unless it says jpl)."
 _ORDERS = "wxyz: [w, x, y, z] or xyzw: [x, y, z, w]"
 
 
@@ -96,27 +112,30 @@ class QuaternionRotation(OneOrder):
         description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[0, 0, HALF, HALF]],
     )
+    algebra: QuaternionAlgebra = Field("hamilton", description=ALGEBRA_DESCRIPTION)
 
-    # "Exactly one of wxyz, xyzw" in the schema's terms: `type` and one key, no others.
+    # "Exactly one of wxyz, xyzw" in the schema's terms: `type`, one key and the algebra.
     model_config = ConfigDict(
         json_schema_extra={
             "examples": [{"type": "quaternion", "wxyz": [1, 0, 0, 0]}],
             "minProperties": 2,
-            "maxProperties": 2,
+            "maxProperties": 3,
         }
     )
 
 
 def _to_quaternion(rotation: QuaternionRotation, run: Run, passive: bool) -> Any:
+    # A JPL quaternion is the rotation of the Hamilton one with the same components.
     if rotation.wxyz is not None:
         return run(core.quaternion_from_wxyz, rotation.wxyz)
     return run(core.quaternion_from_xyzw, rotation.xyzw)
 
 
 class QuaternionOut(ResponseModel):
-    """Exactly one of the keys, as output.quaternion_order asks; canonical (w >= 0)."""
+    """One of wxyz and xyzw, as output.quaternion_order asks; canonical (w >= 0); and
+    ``algebra`` when output.quaternion_algebra is jpl."""
 
-    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
+    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 2})
 
     wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[HALF, 0, 0, HALF]]
@@ -124,12 +143,21 @@ class QuaternionOut(ResponseModel):
     xyzw: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[x, y, z, w], or N.", examples=[[0, 0, HALF, HALF]]
     )
+    algebra: Omittable[Literal["jpl"]] = Field(
+        None, description="jpl when output.quaternion_algebra asks for it.", examples=["jpl"]
+    )
+
+
+def labelled(answer: dict[str, Any], algebra: str) -> dict[str, Any]:
+    """A quaternion answer with its algebra named, unless it is Hamilton's (the default)."""
+    return answer if algebra == "hamilton" else {**answer, "algebra": algebra}
 
 
 def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
+    # The same components in both algebras (see _to_quaternion).
     if options.quaternion_order == "wxyz":
-        return {"wxyz": q}
-    return {"xyzw": run(core.wxyz_to_xyzw, q)}
+        return labelled({"wxyz": q}, options.quaternion_algebra)
+    return labelled({"xyzw": run(core.wxyz_to_xyzw, q)}, options.quaternion_algebra)
 
 
 REPRESENTATION = Representation(
@@ -139,6 +167,7 @@ REPRESENTATION = Representation(
     from_quaternion=_from_quaternion,
     output_model=QuaternionOut,
     output_description="Canonical unit quaternion (w > 0, or w = 0 and the first non-zero "
-    "of x, y, z positive), in the order output.quaternion_order asks.",
+    "of x, y, z positive), in the order output.quaternion_order asks, in the algebra "
+    "output.quaternion_algebra asks (the same components).",
     output_example={"wxyz": [HALF, 0, 0, HALF]},
 )

@@ -5,12 +5,17 @@ These quaternions are never normalised: [w, x, y, z] is w + xi + yj + zk.
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field
 from pydantic.config import JsonDict
 
-from ..representations.quaternion import QUATERNION, OneOrder
+from ..representations.quaternion import (
+    ALGEBRA_DESCRIPTION,
+    QUATERNION,
+    OneOrder,
+    QuaternionAlgebra,
+)
 from .arrays import ItemArray
 from .base import OUTLINED_LIST, Omittable, ResponseModel, StrictModel
 from .rotations import QuaternionOrder
@@ -38,13 +43,16 @@ class QuaternionValue(OneOrder):
         description="[x, y, z, w] (scalar last), or N of them. Exactly one of wxyz, xyzw.",
         examples=[[2, 3, 4, 1]],
     )
+    algebra: QuaternionAlgebra = Field(
+        "hamilton", description=ALGEBRA_DESCRIPTION + " All of a request's quaternions share one."
+    )
 
-    # "Exactly one of the keys" in the schema's terms.
+    # "Exactly one of the keys" in the schema's terms, and the algebra.
     model_config = ConfigDict(
         json_schema_extra={
             "examples": [{"wxyz": [1, 2, 3, 4]}],
             "minProperties": 1,
-            "maxProperties": 1,
+            "maxProperties": 2,
         }
     )
 
@@ -62,11 +70,12 @@ UNIT_J: JsonDict = {"wxyz": [0, 0, 1, 0]}
 
 
 class MultiplyRequest(StrictModel):
-    """The Hamilton product of the factors, in written order."""
+    """The product of the factors, in written order, in their algebra (Hamilton's or JPL's)."""
 
     factors: Annotated[list[QuaternionValue], OUTLINED_LIST] = Field(
         min_length=1,
-        description="p, q, …: the product p q ⋯ in written order (n >= 1).",
+        description="p, q, …: the product p q ⋯ in written order (n >= 1); for jpl factors "
+        "p ⊗ q ⊗ ⋯, which is the Hamilton product ⋯ q p of the same components.",
         examples=[[UNIT_I, UNIT_J]],
     )
     order: OrderField = "wxyz"
@@ -124,15 +133,18 @@ class QuaternionPowerRequest(StrictModel):
 
 
 class QuaternionValueOut(ResponseModel):
-    """Exactly one of the keys, as the request's order asks."""
+    """One of wxyz and xyzw, as the request's order asks; ``algebra`` when it is jpl."""
 
-    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 1})
+    model_config = ConfigDict(json_schema_extra={"minProperties": 1, "maxProperties": 2})
 
     wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[w, x, y, z], or N.", examples=[[0, 0, 0, 1]]
     )
     xyzw: Omittable[Annotated[Any, QUATERNION]] = Field(
         None, description="[x, y, z, w], or N.", examples=[[0, 0, 1, 0]]
+    )
+    algebra: Omittable[Literal["jpl"]] = Field(
+        None, description="jpl when the request's quaternions are.", examples=["jpl"]
     )
 
 

@@ -19,6 +19,7 @@ from ..representations import DEFAULT_INCLUDE, OutputKind, Rotation, RotationRes
 from ..representations.axis_angle import VECTOR
 from ..representations.davenport import DavenportOutputSpec
 from ..representations.euler import OUTPUT_SEQUENCE_PATTERN
+from ..representations.quaternion import QuaternionAlgebra
 from .base import OUTLINED_LIST, Omittable, ResponseModel, StrictModel
 
 # Enumerations used by several models are named type aliases: the spec then holds
@@ -90,6 +91,12 @@ class OutputSpec(StrictModel):
     )
     quaternion_order: QuaternionOrder = Field(
         "wxyz", description="Component order of the output quaternion.", examples=["xyzw"]
+    )
+    quaternion_algebra: QuaternionAlgebra = Field(
+        "hamilton",
+        description="The algebra of the output quaternion: jpl labels it so (the same "
+        "components: see docs/conventions.md).",
+        examples=["jpl"],
     )
     euler: Omittable[EulerOutputSpec] = Field(
         None,
