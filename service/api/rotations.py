@@ -28,6 +28,7 @@ from ..core.arrays import FloatArray
 from ..wire.problems import Path, ProblemError, invalid, problem_from_core, too_many_items
 from .representations import (
     BY_MODEL,
+    DEFAULT_DAVENPORT_AXES,
     MANY,
     ONE,
     REGISTRY,
@@ -189,7 +190,7 @@ def output_options(output: OutputSpec, convention: str) -> tuple[set[str], Outpu
         quaternion_algebra=output.quaternion_algebra,
         euler_sequence="zyx" if euler is None else euler.sequence,
         euler_intrinsic=True if euler is None else euler.intrinsic,
-        davenport_axes=None if davenport is None else davenport.axes,
+        davenport_axes=DEFAULT_DAVENPORT_AXES if davenport is None else davenport.axes,
         davenport_intrinsic=True if davenport is None else davenport.intrinsic,
     )
     return include, options

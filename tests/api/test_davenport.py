@@ -120,6 +120,15 @@ def test_one_and_two_axes_and_lists_of_mixed_sets_compose(client: Any) -> None:
     assert geodesic_angle(out["quaternion"]["wxyz"], expected.as_quat(scalar_first=True)) < 1e-15
 
 
+def test_without_output_davenport_it_is_about_z_y_x_intrinsic(client: Any) -> None:
+    turn = {"type": "euler", "sequence": "zyx", "angles": [10, 20, 30], "intrinsic": True}
+    turn["degrees"] = True
+    body = {"rotation": turn, "output": {"include": ["davenport", "euler"], "degrees": True}}
+    out = _ok(client, body)
+    assert out["davenport"]["axes"] == ZYX and out["davenport"]["intrinsic"] is True
+    assert out["davenport"]["angles"] == out["euler"]["angles"]
+
+
 def test_empty_batches_answer_empty_arrays(client: Any) -> None:
     rotation = {"type": "davenport", "axes": [], "angles": [], "intrinsic": True}
     out = _ok(client, {"rotation": rotation, "output": {"davenport": {"axes": ZYX}}})
@@ -153,7 +162,6 @@ def test_bad_rotations_are_named(
 @pytest.mark.parametrize(
     ("output", "pointer", "words"),
     [
-        ({"include": ["davenport"]}, "/output/davenport", "needs its axes"),
         ({"davenport": {"axes": [[1, 0, 0], [0, 1, 0]]}}, "/output/davenport/axes", ""),
         ({"davenport": {"axes": [[1, 0, 0], [0, 1, 0], [0.5, 1, 0]]}}, "/output/davenport/axes",
          "axes 1 and 2"),

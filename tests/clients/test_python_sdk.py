@@ -120,6 +120,53 @@ def check_rotations_convert(url: str) -> None:
     zero = m.QuaternionRotation(type_="quaternion", wxyz=[0, 0, 0, 0])
     problem(call("rotations_convert", m.ConvertRequest(rotation=zero), url), 422, "/rotation/wxyz")
 
+    # Davenport angles, one set of axes per rotation; out about the coordinate axes z, y, x,
+    # with MRPs and Gibbs vectors.
+    sets = [[[0, 0, 1], [0, 1, 0], [1, 0, 0]], [[1, 0, 0], [0, 0.6, 0.8], [1, 0, 0]]]
+    davenport = m.DavenportRotation(
+        type_="davenport", axes=sets, angles=[[90, 0, 0], [0, 90, 0]], intrinsic=True, degrees=True
+    )
+    spec = m.DavenportOutputSpec(axes=sets[0], intrinsic=True)
+    out = call(
+        "rotations_convert",
+        m.ConvertRequest(
+            rotation=davenport,
+            output=m.OutputSpec(
+                include=[m.OutputKind.MRP, m.OutputKind.GIBBS], davenport=spec, degrees=True
+            ),
+        ),
+        url,
+    ).rotation
+    assert close(out.davenport.angles[0], [90, 0, 0], 1e-12) and out.davenport.gimbal_lock == [
+        False,
+        False,
+    ]
+    assert close(out.mrp[0], [0, 0, math.tan(math.pi / 8)], 1e-15)
+    assert close(out.gibbs[1], [0, 0.6, 0.8], 1e-15)  # a quarter turn: tan(45°) along the axis
+    skew = m.DavenportRotation(
+        type_="davenport", axes=[[1, 0, 0], [1, 1, 0]], angles=[1, 2], intrinsic=True
+    )
+    problem(call("rotations_convert", m.ConvertRequest(rotation=skew), url), 422, "/rotation/axes")
+
+    # A JPL quaternion of a frame turned 90° about z: its C(q) is the passive matrix.
+    jpl = m.QuaternionRotation(
+        type_="quaternion", xyzw=[0, 0, HALF, HALF], algebra=m.QuaternionAlgebra.JPL
+    )
+    frame = call(
+        "rotations_convert",
+        m.ConvertRequest(
+            rotation=jpl,
+            convention=m.Convention.PASSIVE,
+            output=m.OutputSpec(
+                include=[m.OutputKind.MATRIX, m.OutputKind.QUATERNION],
+                quaternion_algebra=m.QuaternionAlgebra.JPL,
+            ),
+        ),
+        url,
+    ).rotation
+    assert close(frame.matrix, [[0, 1, 0], [-1, 0, 0], [0, 0, 1]], 1e-15)
+    assert frame.quaternion.algebra == "jpl"
+
 
 def check_rotations_compose(url: str) -> None:
     m = sdk(".models")
@@ -227,6 +274,11 @@ def check_quaternions_multiply(url: str) -> None:
         url,
     )
     assert ijk.quaternion.xyzw == [0, 0, 0, -1]
+
+    jpl = m.QuaternionAlgebra.JPL
+    factors = [m.QuaternionValue(wxyz=i, algebra=jpl), m.QuaternionValue(wxyz=j, algebra=jpl)]
+    ij_jpl = call("quaternions_multiply", m.MultiplyRequest(factors=factors), url)
+    assert ij_jpl.quaternion.wxyz == [0, 0, 0, -1] and ij_jpl.quaternion.algebra == "jpl"
 
     both = m.QuaternionValue(wxyz=i, xyzw=i)
     answer = call("quaternions_multiply", m.MultiplyRequest(factors=[both]), url)

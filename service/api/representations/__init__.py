@@ -20,6 +20,7 @@ from typing_extensions import TypeAliasType
 from ..schemas.base import Omittable, ResponseModel
 from . import axis_angle, davenport, euler, gibbs, matrix, mrp, quaternion, rotation_vector
 from .base import MANY, ONE, OutputOptions, Representation, Run, run_for
+from .davenport import DEFAULT_DAVENPORT_AXES
 
 REGISTRY: tuple[Representation, ...] = (
     quaternion.REPRESENTATION,
@@ -80,6 +81,7 @@ else:
 __all__ = [
     "BY_MODEL",
     "BY_TAG",
+    "DEFAULT_DAVENPORT_AXES",
     "DEFAULT_INCLUDE",
     "MANY",
     "ONE",

@@ -2,7 +2,7 @@
 
 Turns about 1 to 3 given axes (consecutive ones orthogonal), one set for all
 rotations or N × k × 3, one set per rotation. Out: about the 3 axes of
-``output.davenport`` (one set for the whole answer).
+``output.davenport`` (one set for the whole answer; z, y, x intrinsic without it).
 """
 
 from __future__ import annotations
@@ -34,6 +34,8 @@ AxisSet = Annotated[
     fixed_size((3, 3), "Three axes [[x, y, z], ...] (rows), each next one orthogonal."),
 ]
 EXAMPLE_AXES = [[0, 0, 1], [0, 1, 0], [1, 0, 0]]
+#: Without output.davenport: about z, y, x, intrinsic, as Euler output's default.
+DEFAULT_DAVENPORT_AXES = ((0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (1.0, 0.0, 0.0))
 
 
 def _axis_count(model: StrictModel, axes: Any, angles: Any) -> int:
@@ -151,7 +153,8 @@ REPRESENTATION = Representation(
     to_quaternion=_to_quaternion,
     from_quaternion=_from_quaternion,
     output_model=DavenportOut,
-    output_description="Davenport angles about the axes of output.davenport (which it needs).",
+    output_description="Davenport angles about the axes of output.davenport (z, y, x, "
+    "intrinsic, unless it says otherwise).",
     output_example={
         "axes": EXAMPLE_AXES,
         "intrinsic": True,

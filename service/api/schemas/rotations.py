@@ -9,9 +9,8 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator
 from pydantic.config import JsonDict
-from pydantic_core import PydanticCustomError
 from typing_extensions import TypeAliasType
 
 from ... import core
@@ -105,7 +104,8 @@ class OutputSpec(StrictModel):
     )
     davenport: Omittable[DavenportOutputSpec] = Field(
         None,
-        description="The axes of Davenport output; giving it includes davenport, which needs it.",
+        description="The axes of Davenport output; giving it includes davenport. Without it "
+        "davenport is about z, y, x, intrinsic (as Euler output's default).",
         examples=[{"axes": [[0, 0, 1], [0, 1, 0], [1, 0, 0]], "intrinsic": True}],
     )
     degrees: bool = Field(
@@ -114,17 +114,6 @@ class OutputSpec(StrictModel):
         "and the length of rotation_vector.",
         examples=[True],
     )
-
-    @model_validator(mode="after")
-    def _davenport_axes_given(self) -> OutputSpec:
-        if "davenport" in self.include and self.davenport is None:
-            fault = PydanticCustomError(
-                "missing", "required: output.include names davenport, which needs its axes"
-            )
-            raise ValidationError.from_exception_data(
-                type(self).__name__, [{"type": fault, "loc": ("davenport",), "input": None}]
-            )
-        return self
 
 
 OutputField = Annotated[

@@ -126,6 +126,46 @@ test("rotations_convert", async () => {
     422,
     "/rotation/wxyz",
   );
+
+  // Davenport angles, one set of axes per rotation, read back about z, y, x; with MRPs.
+  const zyx = [[0, 0, 1], [0, 1, 0], [1, 0, 0]];
+  const davenport = ok(
+    await client.POST("/v1/rotations/convert", {
+      body: {
+        rotation: {
+          type: "davenport",
+          axes: [zyx, [[1, 0, 0], [0, 0.6, 0.8], [1, 0, 0]]],
+          angles: [[90, 0, 0], [0, 90, 0]],
+          intrinsic: true,
+          degrees: true,
+        },
+        output: { include: ["mrp"], davenport: { axes: zyx, intrinsic: true }, degrees: true },
+      },
+    }),
+  );
+  close(davenport.rotation.davenport?.angles, [[90, 0, 0], [90, 36.86989764584401, 36.86989764584401]], 1e-12);
+  assert.deepEqual(davenport.rotation.davenport?.gimbal_lock, [false, false]);
+  close(davenport.rotation.mrp, [[0, 0, Math.tan(Math.PI / 8)], [0, 0.6 * Math.tan(Math.PI / 8), 0.8 * Math.tan(Math.PI / 8)]], 1e-15);
+  problem(
+    await client.POST("/v1/rotations/convert", {
+      body: { rotation: { type: "davenport", axes: [[1, 0, 0], [1, 1, 0]], angles: [1, 2], intrinsic: true } },
+    }),
+    422,
+    "/rotation/axes",
+  );
+
+  // A JPL quaternion of a frame turned 90° about z: JPL's C(q) is its passive matrix.
+  const jpl = ok(
+    await client.POST("/v1/rotations/convert", {
+      body: {
+        rotation: { type: "quaternion", xyzw: [0, 0, HALF, HALF], algebra: "jpl" },
+        convention: "passive",
+        output: { include: ["matrix", "quaternion"], quaternion_algebra: "jpl" },
+      },
+    }),
+  );
+  close(jpl.rotation.matrix, [[0, 1, 0], [-1, 0, 0], [0, 0, 1]], 1e-15);
+  assert.equal(jpl.rotation.quaternion?.algebra, "jpl");
 });
 
 test("rotations_compose", async () => {
@@ -244,6 +284,13 @@ test("quaternions_multiply", async () => {
     }),
   );
   assert.deepEqual(ijk.quaternion.xyzw, [0, 0, 0, -1]);
+  const ijJpl = ok(
+    await client.POST("/v1/quaternions/multiply", {
+      body: { factors: [{ wxyz: [0, 1, 0, 0], algebra: "jpl" }, { wxyz: [0, 0, 1, 0], algebra: "jpl" }] },
+    }),
+  );
+  assert.deepEqual(ijJpl.quaternion.wxyz, [0, 0, 0, -1]);
+  assert.equal(ijJpl.quaternion.algebra, "jpl");
   problem(
     await client.POST("/v1/quaternions/multiply", {
       body: { factors: [{ wxyz: [0, 1, 0, 0], xyzw: [1, 0, 0, 0] }] },
