@@ -35,6 +35,7 @@ from .euler import (
 from .exact import degrees_from_radians
 from .gibbs import check_gibbs_exists, gibbs_from_quaternion, quaternion_from_gibbs
 from .matrix import matrix_from_quaternion, quaternion_from_matrix
+from .motion import continuous_signs
 from .mrp import mrp_from_quaternion, quaternion_from_mrp
 from .operations import apply, apply_one, compose, inverse, power
 from .quaternion import product
@@ -52,6 +53,7 @@ __all__ = [
     "checked_array",
     "common_batch",
     "compose",
+    "continuous_signs",
     "davenport_from_quaternion",
     "degrees_from_radians",
     "euler_from_quaternion",
