@@ -23,7 +23,7 @@ from .api.docs_pages import install_docs
 from .api.endpoint import Limits, router
 from .api.errors import install_error_handlers, shutting_down
 from .api.openapi import build_openapi
-from .api.operations import quaternions, rotations
+from .api.operations import motion, quaternions, rotations
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
 from .runtime.metrics import metrics_endpoint
 from .runtime.observe import ObservingMiddleware
@@ -31,7 +31,8 @@ from .runtime.readiness import readiness
 from .runtime.settings import Settings, get_settings
 from .runtime.shutdown import ShutdownMiddleware
 
-OPERATIONS = (*rotations.OPERATIONS, *quaternions.OPERATIONS)
+ROTATION_OPERATIONS = (*rotations.OPERATIONS, *motion.OPERATIONS)
+OPERATIONS = (*ROTATION_OPERATIONS, *quaternions.OPERATIONS)
 
 
 class ServiceApp(FastAPI):
@@ -77,7 +78,7 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     application.state.ready = False
     install_error_handlers(application)
     install_docs(application)
-    application.include_router(router(rotations.PREFIX, "rotations", rotations.OPERATIONS))
+    application.include_router(router(rotations.PREFIX, "rotations", ROTATION_OPERATIONS))
     application.include_router(router(quaternions.PREFIX, "quaternions", quaternions.OPERATIONS))
     application.include_router(health.router)
     if settings.metrics:

@@ -91,8 +91,9 @@ class Operation:
 
     @property
     def name(self) -> str:
-        """The operationId, which names SDK functions: ``rotations_convert``."""
-        return "_".join(self.path.strip("/").split("/")[1:])
+        """The operationId, which names SDK functions: ``rotations_convert``,
+        ``rotations_angular_velocity`` (a path's hyphens are not in identifiers)."""
+        return "_".join(self.path.strip("/").split("/")[1:]).replace("-", "_")
 
 
 class OperationRoute(APIRoute):

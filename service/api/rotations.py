@@ -219,12 +219,25 @@ def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, An
             except InvalidValueError as error:
                 where = f"rotation {error.path[0]}" if error.path else "the rotation"
                 raise invalid(("output", "include"), f"{where}: {error.reason}") from None
+    # Continuous signs are a property of the whole batch: computed once, whole.
+    continuous = output.quaternion_sign == "continuous" and np.ndim(q) == 2
+    signed = core.continuous_signs(MANY(core.canonical, q)) if continuous else None
     result: dict[str, Any]
     if run is MANY and len(q) >= LAZY_ROWS:
-        result = {rep.tag: _columns(rep, q, options) for rep in reps}
+        result = {
+            rep.tag: _columns(rep, signed, options, as_given=True)
+            if signed is not None and rep.shows_sign
+            else _columns(rep, q, options)
+            for rep in reps
+        }
     else:
         canonical = run(core.canonical, q)
-        result = {rep.tag: rep.from_quaternion(canonical, run, options) for rep in reps}
+        result = {
+            rep.tag: rep.from_quaternion(
+                signed if signed is not None and rep.shows_sign else canonical, run, options
+            )
+            for rep in reps
+        }
     result["degrees"] = options.degrees
     return result
 
@@ -232,18 +245,21 @@ def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, An
 class Column:
     """One array of an answer: ``pick`` of ``rep``'s answer, computed a block at a time."""
 
-    def __init__(self, q: Any, rep: Representation, options: OutputOptions, pick: Path) -> None:
+    def __init__(
+        self, q: Any, rep: Representation, options: OutputOptions, pick: Path, as_given: bool
+    ) -> None:
         self.q, self.rep, self.options, self.pick = q, rep, options, pick
+        self.as_given = as_given
 
     def blocks(self) -> Iterator[Any]:
         for start in range(0, len(self.q), BLOCK_ROWS):
-            yield _picked(
-                _answer(self.rep, self.q[start : start + BLOCK_ROWS], self.options), self.pick
-            )
+            block = self.q[start : start + BLOCK_ROWS]
+            yield _picked(_answer(self.rep, block, self.options, self.as_given), self.pick)
 
 
-def _answer(rep: Representation, q: Any, options: OutputOptions) -> Any:
-    return rep.from_quaternion(MANY(core.canonical, q), MANY, options)
+def _answer(rep: Representation, q: Any, options: OutputOptions, as_given: bool = False) -> Any:
+    """``rep``'s answer for ``q``: of its canonical quaternions, or of ``q`` as given."""
+    return rep.from_quaternion(q if as_given else MANY(core.canonical, q), MANY, options)
 
 
 def _picked(answer: Any, path: Path) -> Any:
@@ -252,7 +268,7 @@ def _picked(answer: Any, path: Path) -> Any:
     return answer
 
 
-def _columns(rep: Representation, q: Any, options: OutputOptions) -> Any:
+def _columns(rep: Representation, q: Any, options: OutputOptions, as_given: bool = False) -> Any:
     """``rep``'s answer for ``q`` with a :class:`Column` for each array in it (its shape
     read off the answer for one rotation), and its other members (Euler's sequence) as
     they are."""
@@ -261,7 +277,7 @@ def _columns(rep: Representation, q: Any, options: OutputOptions) -> Any:
         if isinstance(sample, dict):
             return {key: walk(value, (*path, key)) for key, value in sample.items()}
         if isinstance(sample, np.ndarray):
-            return Column(q, rep, options, path)
+            return Column(q, rep, options, path, as_given)
         return sample
 
-    return walk(_answer(rep, q[:1], options), ())
+    return walk(_answer(rep, q[:1], options, as_given), ())

@@ -256,6 +256,60 @@ def check_rotations_apply(url: str) -> None:
     problem(answer, 422, "/vectors")
 
 
+def _quarter_turns(m: ModuleType) -> Any:
+    """Keyframes 0°, 90°, 180° about z."""
+    return m.AxisAngleRotation(type_="axis_angle", axis=[0, 0, 1], angle=[0, 90, 180], degrees=True)
+
+
+def check_rotations_interpolate(url: str) -> None:
+    m = sdk(".models")
+    body = m.InterpolateRequest(
+        keyframes=_quarter_turns(m),
+        times=[0, 1, 2],
+        at=[0.5, 2.5],
+        extrapolate=m.InterpolateRequestExtrapolate.EXTEND,
+        rates=True,
+        output=m.OutputSpec(include=[m.OutputKind.AXIS_ANGLE], degrees=True),
+    )
+    result = call("rotations_interpolate", body, url)
+    assert close(result.rotation.axis_angle.angle, [45, 135], 1e-12)
+    assert close(result.angular_velocity, [[0, 0, 90], [0, 0, 90]], 1e-12)
+    cubic = m.InterpolateRequest(
+        keyframes=_quarter_turns(m), times=[0, 1, 2], at=1, method=m.InterpolateRequestMethod.CUBIC
+    )
+    assert close(
+        call("rotations_interpolate", cubic, url).rotation.quaternion.wxyz,
+        [HALF, 0, 0, HALF],
+        1e-15,
+    )
+    outside = m.InterpolateRequest(keyframes=_quarter_turns(m), times=[0, 1, 2], at=[1, 3])
+    problem(call("rotations_interpolate", outside, url), 422, "/at/1")
+
+
+def check_rotations_angular_velocity(url: str) -> None:
+    m = sdk(".models")
+    body = m.AngularVelocityRequest(
+        rotation=_quarter_turns(m), times=[0, 1, 2], frame=m.Frame.BODY, degrees=True
+    )
+    rates = call("rotations_angular_velocity", body, url).angular_velocity
+    assert close(rates, [[0, 0, 90], [0, 0, 90]], 1e-12)
+
+
+def check_rotations_integrate(url: str) -> None:
+    m = sdk(".models")
+    body = m.IntegrateRequest(
+        initial=m.QuaternionRotation(type_="quaternion", wxyz=[1, 0, 0, 0]),
+        angular_velocity=[[0, 0, 90], [90, 0, 0]],
+        dt=1,
+        degrees=True,
+        output=m.OutputSpec(include=[m.OutputKind.QUATERNION]),
+    )
+    q = call("rotations_integrate", body, url).rotation.quaternion.wxyz
+    assert q == [[1, 0, 0, 0], [HALF, 0, 0, HALF], [0.5, 0.5, -0.5, 0.5]]
+    body.dt = [1, 0]
+    problem(call("rotations_integrate", body, url), 422, "/dt/1")
+
+
 def check_quaternions_multiply(url: str) -> None:
     m = sdk(".models")
     i, j, k = ([0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1])

@@ -77,6 +77,9 @@ class Representation:
     #: What refuses unit quaternions it has no value for (InvalidValueError at the first),
     #: checked before any answer is written; None: every rotation has one.
     refuses: Callable[[Any], None] | None = None
+    #: Whether its answer shows the quaternion's sign (the quaternion's does): it then
+    #: takes output.quaternion_sign's continuous signs, where asked, and not canonical ones.
+    shows_sign: bool = False
 
     @property
     def answers_one_array(self) -> bool:

@@ -170,4 +170,5 @@ REPRESENTATION = Representation(
     "of x, y, z positive), in the order output.quaternion_order asks, in the algebra "
     "output.quaternion_algebra asks (the same components).",
     output_example={"wxyz": [HALF, 0, 0, HALF]},
+    shows_sign=True,
 )

@@ -97,6 +97,13 @@ class OutputSpec(StrictModel):
         "components: see docs/conventions.md).",
         examples=["jpl"],
     )
+    quaternion_sign: Literal["canonical", "continuous"] = Field(
+        "canonical",
+        description="canonical: each quaternion with w >= 0. continuous (for trajectories): "
+        "the first canonical, each next one's sign chosen so that its dot product with the "
+        "one before is >= 0.",
+        examples=["continuous"],
+    )
     euler: Omittable[EulerOutputSpec] = Field(
         None,
         description="Euler output sequence; giving it includes euler.",

@@ -247,6 +247,62 @@ test("rotations_power", async () => {
   );
 });
 
+const quarterTurns: Rotation = { type: "axis_angle", axis: [0, 0, 1], angle: [0, 90, 180], degrees: true };
+
+test("rotations_interpolate", async () => {
+  const slerp = ok(
+    await client.POST("/v1/rotations/interpolate", {
+      body: {
+        keyframes: quarterTurns,
+        times: [0, 1, 2],
+        at: [0.5, 2.5],
+        extrapolate: "extend",
+        rates: true,
+        output: { include: ["axis_angle"], degrees: true },
+      },
+    }),
+  );
+  close(slerp.rotation.axis_angle?.angle, [45, 135]);
+  close(slerp.angular_velocity, [[0, 0, 90], [0, 0, 90]]);
+  const cubic = ok(
+    await client.POST("/v1/rotations/interpolate", {
+      body: { keyframes: quarterTurns, times: [0, 1, 2], at: 1, method: "cubic" },
+    }),
+  );
+  close(cubic.rotation.quaternion?.wxyz, [HALF, 0, 0, HALF], 1e-15);
+  problem(
+    await client.POST("/v1/rotations/interpolate", {
+      body: { keyframes: quarterTurns, times: [0, 1, 2], at: [1, 3] },
+    }),
+    422,
+    "/at/1",
+  );
+});
+
+test("rotations_angular_velocity", async () => {
+  const rates = ok(
+    await client.POST("/v1/rotations/angular-velocity", {
+      body: { rotation: quarterTurns, times: [0, 1, 2], frame: "body", degrees: true },
+    }),
+  );
+  close(rates.angular_velocity, [[0, 0, 90], [0, 0, 90]]);
+});
+
+test("rotations_integrate", async () => {
+  const path = ok(
+    await client.POST("/v1/rotations/integrate", {
+      body: {
+        initial: { type: "quaternion", wxyz: [1, 0, 0, 0] },
+        angular_velocity: [[0, 0, 90], [90, 0, 0]],
+        dt: 1,
+        degrees: true,
+        output: { include: ["quaternion"], quaternion_sign: "continuous" },
+      },
+    }),
+  );
+  assert.deepEqual(path.rotation.quaternion?.wxyz, [[1, 0, 0, 0], [HALF, 0, 0, HALF], [0.5, 0.5, -0.5, 0.5]]);
+});
+
 test("rotations_apply", async () => {
   const quarter: Rotation = { type: "axis_angle", axis: [0, 0, 1], angle: Math.PI / 2 };
   const active = ok(
