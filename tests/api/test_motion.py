@@ -3,14 +3,18 @@ output.quaternion_sign, with the contract's error rules (422s naming the field).
 
 from __future__ import annotations
 
+import io
+import json
 import math
 from typing import Any
 
 import numpy as np
 import pytest
+from fastapi.testclient import TestClient
 from scipy.spatial.transform import Rotation, Slerp
 
 from service.api import rotations as api_rotations
+from service.app import app
 from tests.geometry import geodesic_angle
 
 TURNS = {"type": "axis_angle", "axis": [0, 0, 1], "angle": [0, 90, 180], "degrees": True}
@@ -179,3 +183,46 @@ def test_continuous_signs_of_a_single_result_are_its_canonical_one(client: Any) 
     ):
         q = _ok(client, operation, body)["rotation"]["quaternion"]["wxyz"]
         assert q[0] > 0
+
+
+def _npy(array: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()
+
+
+def test_query_times_and_rates_as_npy(client: Any) -> None:
+    binary = TestClient(app)  # ``client`` checks that answers are JSON
+    at = np.linspace(-0.5, 2.5, 13)
+    fields = {"keyframes": TURNS, "times": [0, 1, 2], "extrapolate": "extend"}
+    fields["output"] = {"include": ["quaternion"]}
+    headers = {"content-type": "application/x-npy", "accept": "application/x-npy"}
+    answer = binary.post(
+        "/v1/rotations/interpolate",
+        content=_npy(at),
+        headers=headers | {"Rotation-Request": json.dumps(fields)},
+    )
+    assert answer.status_code == 200, answer.text
+    expected = _ok(client, "interpolate", fields | {"at": at.tolist()})
+    assert (
+        np.load(io.BytesIO(answer.content)).tolist() == expected["rotation"]["quaternion"]["wxyz"]
+    )
+    fields["rates"] = True
+    answer = binary.post(
+        "/v1/rotations/interpolate",
+        content=_npy(at),
+        headers=headers | {"Rotation-Request": json.dumps(fields)},
+    )
+    assert answer.status_code == 406
+    rates = np.full((5, 3), [0.0, 0.0, 90.0])
+    fields = {"initial": IDENTITY, "dt": 1, "degrees": True, "output": {"include": ["quaternion"]}}
+    answer = binary.post(
+        "/v1/rotations/integrate",
+        content=_npy(rates),
+        headers=headers | {"Rotation-Request": json.dumps(fields)},
+    )
+    assert answer.status_code == 200, answer.text
+    expected = _ok(client, "integrate", fields | {"angular_velocity": rates.tolist()})
+    assert (
+        np.load(io.BytesIO(answer.content)).tolist() == expected["rotation"]["quaternion"]["wxyz"]
+    )

@@ -9,12 +9,13 @@ import numpy as np
 from ... import core
 from ...core import InvalidValueError, motion, spline
 from ...core.arrays import FloatArray
-from ...wire.problems import Path, invalid, problem_from_core
+from ...wire.problems import Path, ProblemError, invalid, problem_from_core
+from ..binary import Binary
 from ..endpoint import Operation
 from ..rotations import Batches, rotation_quaternion, rotation_result
 from ..schemas import motion as ms
 from ..schemas.rotations import RotationResponse
-from .rotations import PREFIX, require_finite
+from .rotations import CONVERSIONS, PREFIX, require_finite
 
 
 def _samples(rotation: Any, path: Path, passive: bool, batches: Batches) -> FloatArray:
@@ -155,6 +156,34 @@ def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
     return {"rotation": rotation_result(q, request.output, request.convention)}
 
 
+def _trajectory_answer(content: dict[str, Any]) -> Any:
+    """The one array of a .npy answer: the rotations; with rates there are three (406)."""
+    if "angular_velocity" in content:
+        raise ProblemError(
+            406,
+            "a .npy answer holds one array: with rates there are three; ask without rates, "
+            "or accept application/json",
+        )
+    return CONVERSIONS.answer(content)
+
+
+#: Query times as .npy (M), the answer's one representation as .npy (M × 4, ...).
+QUERY_TIMES = Binary(
+    default_body=lambda header: ("at",),
+    answer=_trajectory_answer,
+    body="`at` (M query times)",
+    answers=f"{CONVERSIONS.answers.replace('N ×', 'M ×')}; not with rates (three arrays)",
+    header_leaves_out="at",
+)
+#: Rates as .npy (M × 3), the trajectory's one representation as .npy.
+RATES = Binary(
+    default_body=lambda header: ("angular_velocity",),
+    answer=CONVERSIONS.answer,
+    body="`angular_velocity` (M × 3)",
+    answers=CONVERSIONS.answers.replace("N ×", "(M + 1) ×"),
+    header_leaves_out="angular_velocity",
+)
+
 OPERATIONS = (
     Operation(
         path=f"{PREFIX}/interpolate",
@@ -165,6 +194,7 @@ OPERATIONS = (
         request=ms.InterpolateRequest,
         response=ms.MotionResponse,
         run=interpolate,
+        binary=QUERY_TIMES,
     ),
     Operation(
         path=f"{PREFIX}/angular-velocity",
@@ -183,5 +213,6 @@ OPERATIONS = (
         request=ms.IntegrateRequest,
         response=RotationResponse,
         run=integrate,
+        binary=RATES,
     ),
 )
