@@ -340,16 +340,21 @@ async def _drive(port: int, raw: bytes, seconds: float, connections: int) -> tup
     counts = [0, 0]  # 2xx, other
 
     async def one() -> None:
-        reader, writer = await asyncio.open_connection(HOST, port)
-        try:
-            while time.monotonic() < deadline:
-                writer.write(raw)
-                head = await reader.readuntil(b"\r\n\r\n")
-                length = re.search(rb"(?i)content-length:\s*(\d+)", head)
-                await reader.readexactly(int(length.group(1)) if length else 0)
-                counts[0 if head[9:10] == b"2" else 1] += 1
-        finally:
-            writer.close()
+        # The server closes a keep-alive connection after ROTATION_CONNECTION_MAX_REQUESTS
+        # answers (the last says Connection: close): then open the next one, as wrk does.
+        while time.monotonic() < deadline:
+            reader, writer = await asyncio.open_connection(HOST, port)
+            try:
+                while time.monotonic() < deadline:
+                    writer.write(raw)
+                    head = await reader.readuntil(b"\r\n\r\n")
+                    length = re.search(rb"(?i)content-length:\s*(\d+)", head)
+                    await reader.readexactly(int(length.group(1)) if length else 0)
+                    counts[0 if head[9:10] == b"2" else 1] += 1
+                    if re.search(rb"(?i)\r\nconnection:\s*close", head):
+                        break
+            finally:
+                writer.close()
 
     await asyncio.gather(*(one() for _ in range(connections)))
     return counts[0], counts[1]
