@@ -23,7 +23,7 @@ from .api.docs_pages import install_docs
 from .api.endpoint import Limits, router
 from .api.errors import install_error_handlers, shutting_down
 from .api.openapi import build_openapi
-from .api.operations import motion, quaternions, rotations
+from .api.operations import motion, quaternions, rotations, statistics
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
 from .runtime.metrics import metrics_endpoint
 from .runtime.observe import ObservingMiddleware
@@ -31,7 +31,7 @@ from .runtime.readiness import readiness
 from .runtime.settings import Settings, get_settings
 from .runtime.shutdown import ShutdownMiddleware
 
-ROTATION_OPERATIONS = (*rotations.OPERATIONS, *motion.OPERATIONS)
+ROTATION_OPERATIONS = (*rotations.OPERATIONS, *motion.OPERATIONS, *statistics.OPERATIONS)
 OPERATIONS = (*ROTATION_OPERATIONS, *quaternions.OPERATIONS)
 
 

@@ -101,3 +101,20 @@ def atan2_degrees(xp: Any, y: Any, x: Any) -> Any:
 def _distance(xp: Any, degrees: Any, y: Any, x: Any) -> Any:
     sine, cosine = sincos_degrees(xp, degrees)
     return xp.abs(sine - y) + xp.abs(cosine - x)
+
+
+def half_of_atan2(xp: Any, y: Any, x: Any) -> tuple[Any, Any]:
+    """(cos, sin) of φ/2, φ = atan2(y, x) in (−π, π], by algebra alone: the direction of
+    (r + x, y) for x >= 0 and of sign(y) (y, r − x) for x < 0 (r = hypot(x, y)), each
+    free of cancellation, normalised. A quarter turn (x = 0) gives equal components,
+    bit for bit, where cos and sin of π/4 differ in the last bit; x = y = 0 gives (1, 0).
+    """
+    r = xp.hypot(x, y)
+    right = x >= 0
+    below = y < 0
+    cosine = xp.where(right, r + x, xp.abs(y))
+    sine = xp.where(right, y, xp.where(below, x - r, r - x))
+    size = xp.hypot(cosine, sine)
+    given = size > 0
+    safe = xp.where(given, size, 1.0)
+    return xp.where(given, cosine / safe, 1.0), xp.where(given, sine / safe, 0.0)

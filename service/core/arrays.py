@@ -87,3 +87,28 @@ def broadcast_to_batch(array: FloatArray, item_ndim: int, n: int | None) -> Floa
 def non_negative_zero(array: Any) -> Any:
     """Turn -0.0 into 0.0 (IEEE: -0.0 + 0.0 == +0.0), so outputs never print "-0.0"."""
     return array + 0.0
+
+
+def checked_weights(weights: ArrayLike | None, n: int) -> tuple[FloatArray, int]:
+    """(w, e): weights ``(n,)`` from ``weights`` (one number broadcasts; None is all 1),
+    each finite and >= 0, not all 0, as w · 2**e with the largest w in [0.5, 1) (the
+    scaling is exact): sums of a million of them cannot overflow.
+
+    Raises :class:`InvalidValueError` at the first offending weight (its index when a
+    list), or for a list of another length than ``n``.
+    """
+    if weights is None:
+        return np.full(n, 0.5), 1
+    array = np.asarray(weights, dtype=np.float64)
+    listed = array.ndim == 1
+    if listed and len(array) != n:
+        raise InvalidValueError(f"expected one weight or {n}, one per item, got {len(array)}")
+    bad = ~(np.isfinite(array) & (array >= 0))
+    if bad.any():
+        where = (int(np.argmax(bad)),) if listed else ()
+        raise InvalidValueError("a weight must be a finite number >= 0", where)
+    largest = float(np.max(array, initial=0.0))
+    if largest == 0 and n > 0:
+        raise InvalidValueError("the weights must not all be 0")
+    exponent = np.frexp(largest)[1] if largest > 0 else 0
+    return np.ldexp(np.broadcast_to(array, (n,)), -exponent), int(exponent)

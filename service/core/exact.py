@@ -6,7 +6,9 @@ arrays alike (see :mod:`.kernels`) and gives the same bits on both.
 - ``two_sum(a, b)`` = (s, e) with a + b = s + e exactly (Knuth's TwoSum);
 - ``two_product(a, b)`` = (p, e) with a·b = p + e exactly (Dekker's product
   with Veltkamp's split), for |a|, |b| below 2**995;
-- ``two_square(a)`` = (p, e) with a² = p + e exactly, likewise.
+- ``two_square(a)`` = (p, e) with a² = p + e exactly, likewise;
+- ``compensated_dot(pairs)`` = Σ aᵢ bᵢ as if summed in twice the precision,
+  then rounded once (Ogita, Rump and Oishi 2005, "Dot2").
 
 A value written as an unevaluated sum ``hi + lo`` of two floats (a
 "double-double") carries about 106 bits; the constants below are π/180 and
@@ -16,6 +18,7 @@ about 2**-104 before the one final rounding.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 #: 2**27 + 1: Veltkamp's constant, splitting a double into two 26-bit halves.
@@ -52,6 +55,17 @@ def two_square(a: Any) -> tuple[Any, Any]:
     p = a * a
     high, low = _split(a)
     return p, ((high * high - p) + 2 * high * low) + low * low
+
+
+def compensated_dot(pairs: Sequence[tuple[Any, Any]]) -> Any:
+    """Σ aᵢ bᵢ of ``pairs`` (aᵢ, bᵢ), with an error of about ε |Σ aᵢ bᵢ| + n² ε² Σ |aᵢ bᵢ|:
+    exact to the last bits even where the terms cancel to a small sum."""
+    total, error = two_product(*pairs[0])
+    for a, b in pairs[1:]:
+        product, product_error = two_product(a, b)
+        total, sum_error = two_sum(total, product)
+        error = error + (sum_error + product_error)
+    return total + error
 
 
 def degrees_from_radians(radians: Any) -> Any:

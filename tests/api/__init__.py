@@ -200,3 +200,23 @@ def angle_range_ok(angles: Iterable[float], sequence: str) -> bool:
     if sequence[0] == sequence[2]:
         return outer and 0 <= middle <= math.pi
     return outer and -math.pi / 2 <= middle <= math.pi / 2
+
+
+# --- one operation of /v1/rotations -----------------------------------------------------
+
+
+def post_operation(client: Any, operation: str, body: dict[str, Any]) -> httpx.Response:
+    """POST ``body`` as JSON to /v1/rotations/``operation``."""
+    response: httpx.Response = client.post(f"/v1/rotations/{operation}", json=body)
+    return response
+
+
+def operation_answer(client: Any, operation: str, body: dict[str, Any]) -> Any:
+    """The JSON answer of /v1/rotations/``operation``, which must be 200."""
+    return ok(post_operation(client, operation, body))
+
+
+def operation_error(client: Any, operation: str, body: dict[str, Any]) -> dict[str, Any]:
+    """The first error of a 422 from /v1/rotations/``operation``, checked as a problem."""
+    found = problem(post_operation(client, operation, body), 422, body)
+    return dict(found["errors"][0])

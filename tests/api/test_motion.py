@@ -15,27 +15,13 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from service.api import rotations as api_rotations
 from service.app import app
+from tests.api import operation_answer as _ok
+from tests.api import operation_error as _error
+from tests.api import post_operation as _post
 from tests.geometry import geodesic_angle
 
 TURNS = {"type": "axis_angle", "axis": [0, 0, 1], "angle": [0, 90, 180], "degrees": True}
 IDENTITY = {"type": "quaternion", "wxyz": [1, 0, 0, 0]}
-
-
-def _post(client: Any, operation: str, body: dict[str, Any]) -> Any:
-    return client.post(f"/v1/rotations/{operation}", json=body)
-
-
-def _ok(client: Any, operation: str, body: dict[str, Any]) -> Any:
-    answer = _post(client, operation, body)
-    assert answer.status_code == 200, answer.text
-    return answer.json()
-
-
-def _error(client: Any, operation: str, body: dict[str, Any]) -> dict[str, Any]:
-    answer = _post(client, operation, body)
-    assert answer.status_code == 422, answer.text
-    assert answer.headers["content-type"] == "application/problem+json"
-    return dict(answer.json()["errors"][0])
 
 
 def test_slerp_through_http_is_scipys_and_keyframes_come_back_exactly(client: Any) -> None:

@@ -75,7 +75,7 @@ def apply(request: rs.ApplyRequest, batches: Batches) -> dict[str, Any]:
     return {"vectors": [value + 0.0 for value in rotated]}
 
 
-def _rotation_array(header: Any) -> Path:
+def rotation_body(header: Any) -> Path:
     """The member a .npy body of a conversion stands for, by default: the first array
     of the rotation the header names (``wxyz`` of a quaternion, ``matrix``, ``vector``)."""
     rotation = header.get("rotation") if isinstance(header, dict) else None
@@ -102,7 +102,7 @@ def _rotation_answer(content: dict[str, Any]) -> Any:
 
 #: Conversions take a batch of rotations as .npy, and answer one representation as .npy.
 CONVERSIONS = Binary(
-    default_body=_rotation_array,
+    default_body=rotation_body,
     answer=_rotation_answer,
     body="the rotation's array (by default its first: `wxyz` of a quaternion, `matrix`, "
     "`angles`, `axis`, `vector`; the header's rotation names its type and leaves that "
