@@ -93,3 +93,22 @@ def test_a_sample_counts_for_its_innermost_layer() -> None:
 )
 def test_layers_by_file(file: str, layer: str | None) -> None:
     assert profile_small.layer_of(file) == layer
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["motion.py", "--keyframes", "10", "--queries", "100", "--repeat", "1"],
+        ["many_rotations.py", "--n", "200", "--repeat", "1"],
+    ],
+)
+def test_the_operation_benchmarks_run(command: list[str]) -> None:
+    """Each runs through a live server and prints its rows (the figures mean nothing here)."""
+    done = subprocess.run(
+        [sys.executable, str(BENCHMARKS / command[0]), *command[1:]],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count(" s / ") >= 6, done.stdout

@@ -310,6 +310,69 @@ def check_rotations_integrate(url: str) -> None:
     problem(call("rotations_integrate", body, url), 422, "/dt/1")
 
 
+def check_rotations_mean(url: str) -> None:
+    m = sdk(".models")
+    body = m.MeanRequest(
+        rotation=m.AxisAngleRotation(
+            type_="axis_angle", axis=[0, 0, 1], angle=[10, 20, 30], degrees=True
+        ),
+        weights=[1, 2, 1],
+        method=m.MeanRequestMethod.GEODESIC,
+        output=m.OutputSpec(include=[m.OutputKind.AXIS_ANGLE], degrees=True),
+    )
+    result = call("rotations_mean", body, url)
+    assert close(result.rotation.axis_angle.angle, 20, 1e-12)
+    assert result.unique is True and result.iterations >= 1
+    assert close(result.dispersion.max_, 10, 1e-12)  # the generator renames `max`
+    body.weights = [1, -1, 1]
+    problem(call("rotations_mean", body, url), 422, "/weights/1")
+
+
+def check_rotations_align(url: str) -> None:
+    m = sdk(".models")
+    body = m.AlignRequest(
+        target=[[0, 1, 0], [-1, 0, 0]],
+        source=[[1, 0, 0], [0, 1, 0]],
+        sensitivity=True,
+        output=m.OutputSpec(include=[m.OutputKind.MATRIX]),
+    )
+    result = call("rotations_align", body, url)
+    assert result.rotation.matrix == [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
+    assert result.rssd == 0 and result.unique is True
+    assert close(result.sensitivity, [[1, 0, 0], [0, 1, 0], [0, 0, 0.5]], 1e-15)
+    body.source = [[1, 0, 0], [0, 0, 0]]
+    problem(call("rotations_align", body, url), 422, "/source/1")
+
+
+def check_rotations_random(url: str) -> None:
+    m = sdk(".models")
+    body = m.RandomRequest(n=2, seed=42, output=m.OutputSpec(include=[m.OutputKind.QUATERNION]))
+    result = call("rotations_random", body, url)
+    assert result.seed == 42
+    assert result.rotation.quaternion.wxyz[0] == [
+        0.4831297575436466,
+        -0.6801792142461596,
+        -0.4508545724727476,
+        -0.3172885569378609,
+    ]
+    problem(call("rotations_random", m.RandomRequest(seed=2**64), url), 422, "/seed")
+
+
+def check_rotations_distance(url: str) -> None:
+    m = sdk(".models")
+    body = m.DistanceRequest(
+        rotation=m.QuaternionRotation(type_="quaternion", wxyz=[1, 0, 0, 0]),
+        other=m.AxisAngleRotation(
+            type_="axis_angle", axis=[0, 0, 1], angle=[90, 180], degrees=True
+        ),
+        output=m.AngleOutput(degrees=True),
+    )
+    assert call("rotations_distance", body, url).angle == [90, 180]
+    body.other = m.QuaternionRotation(type_="quaternion", wxyz=[[1, 0, 0, 0]] * 3)
+    body.rotation = m.QuaternionRotation(type_="quaternion", wxyz=[[1, 0, 0, 0]] * 2)
+    problem(call("rotations_distance", body, url), 422, "/other/wxyz")
+
+
 def check_quaternions_multiply(url: str) -> None:
     m = sdk(".models")
     i, j, k = ([0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1])

@@ -42,7 +42,14 @@ def _eigen_gap(q: np.ndarray, w: np.ndarray) -> float:
 def test_the_chordal_mean_is_scipys(q: np.ndarray, data: st.DataObject) -> None:
     weighted = data.draw(st.booleans())
     w = (
-        np.array(data.draw(st.lists(st.floats(0, 10), min_size=len(q), max_size=len(q))))
+        # (no subnormal weights: scipy's K then loses its digits, where ours scales them)
+        np.array(
+            data.draw(
+                st.lists(
+                    st.one_of(st.just(0.0), st.floats(1e-3, 10)), min_size=len(q), max_size=len(q)
+                )
+            )
+        )
         if weighted
         else None
     )
@@ -170,7 +177,8 @@ def test_the_geodesic_mean_is_the_karcher_mean_of_mpmath(
     reference = karcher_reference(q, w, chordal.quaternion)
     exact = np.array([float(x) for x in reference])
     assert geodesic_angle(found.quaternion, exact) <= 2e-15
-    assert found.unique and 1 <= found.iterations < mean_module.MAX_ITERATIONS
+    assert found.unique == (found.max < math.pi / 2)
+    assert 1 <= found.iterations < mean_module.MAX_ITERATIONS
     # The dispersion: the weighted distances to the mean, against mpmath's.
     rows = _mp_quaternions(q)
     conj = [reference[0], -reference[1], -reference[2], -reference[3]]

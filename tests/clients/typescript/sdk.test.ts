@@ -303,6 +303,88 @@ test("rotations_integrate", async () => {
   assert.deepEqual(path.rotation.quaternion?.wxyz, [[1, 0, 0, 0], [HALF, 0, 0, HALF], [0.5, 0.5, -0.5, 0.5]]);
 });
 
+test("rotations_mean", async () => {
+  const mean = ok(
+    await client.POST("/v1/rotations/mean", {
+      body: {
+        rotation: { type: "axis_angle", axis: [0, 0, 1], angle: [10, 20, 30], degrees: true },
+        weights: [1, 2, 1],
+        method: "geodesic",
+        output: { include: ["axis_angle"], degrees: true },
+      },
+    }),
+  );
+  close(mean.rotation.axis_angle?.angle, 20);
+  assert.equal(mean.unique, true);
+  close(mean.dispersion.max, 10);
+  problem(
+    await client.POST("/v1/rotations/mean", {
+      body: { rotation: quarterTurns, weights: [1, -1, 1] },
+    }),
+    422,
+    "/weights/1",
+  );
+});
+
+test("rotations_align", async () => {
+  const found = ok(
+    await client.POST("/v1/rotations/align", {
+      body: {
+        target: [[0, 1, 0], [-1, 0, 0]],
+        source: [[1, 0, 0], [0, 1, 0]],
+        sensitivity: true,
+        output: { include: ["matrix"] },
+      },
+    }),
+  );
+  assert.deepEqual(found.rotation.matrix, [[0, -1, 0], [1, 0, 0], [0, 0, 1]]);
+  assert.equal(found.unique, true);
+  close(found.sensitivity, [[1, 0, 0], [0, 1, 0], [0, 0, 0.5]], 1e-15);
+  problem(
+    await client.POST("/v1/rotations/align", {
+      body: { target: [[0, 1, 0], [-1, 0, 0]], source: [[1, 0, 0], [0, 0, 0]] },
+    }),
+    422,
+    "/source/1",
+  );
+});
+
+test("rotations_random", async () => {
+  const drawn = ok(
+    await client.POST("/v1/rotations/random", {
+      body: { n: 2, seed: 42, output: { include: ["quaternion"] } },
+    }),
+  );
+  assert.equal(drawn.seed, 42);
+  assert.deepEqual((drawn.rotation.quaternion?.wxyz as number[][])[0], [
+    0.4831297575436466, -0.6801792142461596, -0.4508545724727476, -0.3172885569378609,
+  ]);
+  problem(await client.POST("/v1/rotations/random", { body: { n: -1 } }), 422, "/n");
+});
+
+test("rotations_distance", async () => {
+  const apart = ok(
+    await client.POST("/v1/rotations/distance", {
+      body: {
+        rotation: { type: "quaternion", wxyz: [1, 0, 0, 0] },
+        other: { type: "axis_angle", axis: [0, 0, 1], angle: [90, 180], degrees: true },
+        output: { degrees: true },
+      },
+    }),
+  );
+  assert.deepEqual(apart.angle, [90, 180]);
+  problem(
+    await client.POST("/v1/rotations/distance", {
+      body: {
+        rotation: { type: "quaternion", wxyz: [[1, 0, 0, 0], [1, 0, 0, 0]] },
+        other: { type: "quaternion", wxyz: [[1, 0, 0, 0], [1, 0, 0, 0], [1, 0, 0, 0]] },
+      },
+    }),
+    422,
+    "/other/wxyz",
+  );
+});
+
 test("rotations_apply", async () => {
   const quarter: Rotation = { type: "axis_angle", axis: [0, 0, 1], angle: Math.PI / 2 };
   const active = ok(
