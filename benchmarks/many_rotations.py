@@ -3,7 +3,9 @@ through a live server.
 
     .venv/bin/python benchmarks/many_rotations.py [--n 1000000] [--repeat 3]
 
-Starts one uvicorn worker (the production stack) and posts JSON requests: align of N
+Starts one uvicorn worker (the production stack; its body limit raised to 256 MiB:
+the JSON of 1e6 vector pairs is 117 MB, above the default 64 MiB) and posts JSON
+requests: align of N
 noisy vector pairs (with and without the sensitivity), the chordal and the geodesic
 mean of N rotations scattered about one (as JSON and as a .npy body), and distance
 between two batches of N. Prints the best and median wall-clock time of each, request
@@ -96,7 +98,8 @@ def main() -> None:
         ("distance", "distance", orjson.dumps(body, option=orjson.OPT_SERIALIZE_NUMPY), json_type)
     )
 
-    with running_server() as base, httpx.Client(base_url=base, timeout=600) as client:
+    limit = {"ROTATION_MAX_BODY_BYTES": str(256 << 20)}
+    with running_server(limit) as base, httpx.Client(base_url=base, timeout=600) as client:
         for label, operation, content, headers in requests:
 
             def call(

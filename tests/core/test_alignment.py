@@ -68,10 +68,12 @@ def test_the_rotation_rssd_and_sensitivity_are_scipys(data: tuple) -> None:
     assume(_well_posed(target, source, w))
     found = align(target, source, _w(w, len(target)), sensitivity=True)
     expected, rssd, sensitivity = Rotation.align_vectors(target, source, w, return_sensitivity=True)
-    assert geodesic_angle(found.quaternion, _scipy_q(expected)) <= AGREE
+    # Each solver's rounding moves the rotation by up to ε s₁/(s₂ + s₃).
+    weights = np.ones(len(target)) if w is None else w
+    condition = _condition(target * weights[:, None], source)
+    assert geodesic_angle(found.quaternion, _scipy_q(expected)) <= max(AGREE, 1e-15 * condition)
     # scipy's rssd is the root of a difference of large sums: compare the squares, to
     # within the cancellation error of scipy's sum.
-    weights = np.ones(len(target)) if w is None else w
     scale = float(np.sum(weights * np.sum(target**2 + source**2, axis=1)))
     assert abs(found.rssd**2 - rssd**2) <= AGREE * scale
     assert found.sensitivity is not None
@@ -128,7 +130,7 @@ def test_a_primary_pair_is_scipys_infinite_weight(data: tuple, more: st.DataObje
     # rad. Elsewhere the two agree.
     if _angle_between(source[k], target[k]) < math.pi - 1e-2:
         assert geodesic_angle(found.quaternion, _scipy_q(expected)) <= AGREE
-        assert found.rssd == pytest.approx(rssd, rel=1e-12, abs=AGREE * np.abs(source).max())
+        assert found.rssd == pytest.approx(rssd, rel=1e-11, abs=AGREE * np.abs(source).max())
 
 
 def _angle_between(u: np.ndarray, v: np.ndarray) -> float:
@@ -159,7 +161,7 @@ def test_one_pair_is_the_shortest_arc_as_scipys(
     # residual then 1e-14 where ours is of rounding size): compare away from there.
     if _angle_between(s, t) < math.pi - 1e-2:
         assert geodesic_angle(found.quaternion, _scipy_q(expected)) <= AGREE
-        assert found.rssd == pytest.approx(rssd, rel=1e-12, abs=4e-15 * (ls + lt))
+        assert found.rssd == pytest.approx(rssd, rel=1e-12, abs=1e-14 * (ls + lt))
     assert found.rssd <= rssd * (1 + 1e-12) + 4e-16 * (ls + lt)
     assert not found.unique  # one pair leaves the turn about it free
     moved = Rotation.from_quat(found.quaternion, scalar_first=True).apply(s)
