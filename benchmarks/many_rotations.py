@@ -6,7 +6,7 @@ through a live server.
 Starts one uvicorn worker (the production stack; its body limit raised to 256 MiB:
 the JSON of 1e6 vector pairs is 117 MB, above the default 64 MiB) and posts JSON
 requests: align of N
-noisy vector pairs (with and without the sensitivity), the chordal and the geodesic
+noisy vector pairs (with and without the sensitivity, and as an .npz), the chordal and the geodesic
 mean of N rotations scattered about one (as JSON and as a .npy body), and distance
 between two batches of N. Prints the best and median wall-clock time of each, request
 sent to answer parsed; and, for scale, the core alone and scipy's align_vectors and
@@ -87,6 +87,11 @@ def main() -> None:
                 json_type,
             )
         )
+    pairs = io.BytesIO()
+    np.savez(pairs, target=target, source=source)
+    requests.append(
+        ("align, .npz", "align", pairs.getvalue(), {"content-type": "application/x-npy"})
+    )
     header = orjson.dumps({"rotation": {"type": "quaternion"}}).decode()
     binary = {"content-type": "application/x-npy", "Rotation-Request": header}
     requests.append(("mean chordal, .npy", "mean", _npy(q), binary))

@@ -2,7 +2,9 @@
 
 A request whose Content-Type is ``application/x-npy`` (or
 ``application/octet-stream``) carries one of its arrays as a ``.npy`` file
-(:mod:`service.wire.npy`); its other fields are one JSON object in the
+(:mod:`service.wire.npy`), or several as an uncompressed ``.npz``
+(:mod:`service.wire.npz`: numpy's ``savez``, each member named by its field's
+pointer, ``target.npy``, ``rotation/wxyz.npy``); its other fields are one JSON object in the
 ``Rotation-Request`` header, validated by the same model as a JSON request
 (the body's member stands there as a placeholder of its shape, then the
 array takes its place). Which member the body is: the ``Rotation-Body``
@@ -26,7 +28,7 @@ import orjson
 from pydantic import BaseModel, ValidationError
 
 from ..core import InvalidValueError
-from ..wire import npy
+from ..wire import npy, npz
 from ..wire.json_rules import MalformedJSONError, strict_load
 from ..wire.problems import Path, ProblemError, pointer, problem_from_core
 from .schemas.arrays import ItemArray, item_of
@@ -71,19 +73,50 @@ def parse_binary(
     except MalformedJSONError as malformed:
         detail = str(malformed).replace("the body ", "it ", 1)
         raise ProblemError(400, f"the {FIELDS_HEADER} header: {detail}") from None
-    path = _body_path(model, binary, document, body_pointer)
+    arrays: list[tuple[Path, bytes | bytearray]]
     try:
-        return _validated(model, document, path, npy.read(body))
+        if npz.is_npz(body):
+            if body_pointer is not None and body_pointer.strip():
+                raise ProblemError(
+                    400, f"an .npz body names its members itself: leave out {BODY_HEADER}"
+                )
+            arrays = [(_member_path(model, name), data) for name, data in npz.members(body).items()]
+        else:
+            arrays = [(_body_path(model, binary, document, body_pointer), body)]
+        return _validated(model, document, [(path, _read(data, path)) for path, data in arrays])
     except npy.MalformedNpyError as malformed:
         raise ProblemError(400, str(malformed)) from None
+
+
+def _read(data: bytes | bytearray, path: Path) -> np.ndarray:
+    try:
+        return npy.read(data)
     except InvalidValueError as error:
         raise problem_from_core(error.within(*path)) from None
+
+
+def _array_paths(model: type[BaseModel]) -> set[Path]:
+    return {field.path for field in batch_fields(model)}
+
+
+def _member_path(model: type[BaseModel], name: str) -> Path:
+    """The field an .npz member stands for: its name is the field's JSON pointer without
+    the leading slash (``target``, ``rotation/wxyz``)."""
+    path = tuple(name.split("/"))
+    if path not in _array_paths(model):
+        choices = ", ".join(sorted("/".join(map(str, p)) for p in _array_paths(model)))
+        raise ProblemError(
+            422,
+            f"the .npz member {name}.npy: a member is one of {choices} (.npy after it)",
+            [{"pointer": "", "detail": f"{name!r} is not an array field"}],
+        )
+    return path
 
 
 def _body_path(
     model: type[BaseModel], binary: Binary, document: Any, body_pointer: bytes | None
 ) -> Path:
-    arrays = {field.path for field in batch_fields(model)}
+    arrays = _array_paths(model)
     if body_pointer is None or not body_pointer.strip():
         return binary.default_body(document)
     named = body_pointer.decode("latin-1").strip()
@@ -98,13 +131,36 @@ def _body_path(
     return path
 
 
-def _validated(model: type[BaseModel], document: Any, path: Path, array: np.ndarray) -> Any:
-    """``model`` from the header's object, with ``array`` at ``path``.
+def _validated(model: type[BaseModel], document: Any, arrays: list[tuple[Path, np.ndarray]]) -> Any:
+    """``model`` from the header's object, with each array at its path.
 
-    A placeholder of the array's shape (zeros, a single row of a batch) stands at
-    ``path`` while the model validates the rest, so that a wrong shape gets the
-    error it would get in JSON; then the array takes its place.
+    A placeholder of each array's shape (zeros, a single row of a batch) stands at
+    its path while the model validates the rest, so that a wrong shape gets the
+    error it would get in JSON; then the arrays take their places.
     """
+    placed = []
+    for path, array in arrays:
+        try:
+            placed.append((path, _placeholder(model, document, path, array)))
+        except InvalidValueError as error:
+            raise problem_from_core(error.within(*path)) from None
+    text = orjson.dumps(document)
+    try:
+        parsed = model.model_validate_json(text)
+    except ValidationError as error:
+        raise problem_from_validation(error, text) from None
+    for path, array in placed:
+        target: Any = parsed
+        for key in path[:-1]:
+            target = getattr(target, str(key))
+        # No validation on assignment: the placeholder was validated in its place; the
+        # values are the core's to check (finite, in range), as for any array it takes.
+        object.__setattr__(target, str(path[-1]), array)
+    return parsed
+
+
+def _placeholder(model: type[BaseModel], document: Any, path: Path, array: np.ndarray) -> Any:
+    """``array`` checked for its field's shape, and a placeholder put in ``document``."""
     owner = document
     for key in path[:-1]:
         owner = owner.get(key) if isinstance(owner, dict) else None
@@ -114,23 +170,12 @@ def _validated(model: type[BaseModel], document: Any, path: Path, array: np.ndar
     if isinstance(owner, dict):
         if path[-1] in owner:
             raise InvalidValueError(
-                f"{path[-1]} is the .npy body; leave it out of the {FIELDS_HEADER} header"
+                f"{path[-1]} is in the binary body; leave it out of the {FIELDS_HEADER} header"
             )
         batched = item is None or array.ndim > item.depth
         shape = (1, *array.shape[1:]) if batched and array.ndim else array.shape
         owner[path[-1]] = np.zeros(shape).tolist()
-    text = orjson.dumps(document)
-    try:
-        parsed = model.model_validate_json(text)
-    except ValidationError as error:
-        raise problem_from_validation(error, text) from None
-    target: Any = parsed
-    for key in path[:-1]:
-        target = getattr(target, str(key))
-    # No validation on assignment: the placeholder was validated in its place; the
-    # values are the core's to check (finite, in range), as for any array it takes.
-    object.__setattr__(target, str(path[-1]), array)
-    return parsed
+    return array
 
 
 def _item_at(model: type[BaseModel], path: Path, document: Any) -> ItemArray | None:

@@ -135,7 +135,7 @@ def distance(request: ss.DistanceRequest, batches: Batches) -> dict[str, Any]:
 def _not_one_array(content: dict[str, Any]) -> Any:
     raise ProblemError(
         406,
-        "the mean's answer is more than one array (a rotation, its dispersion, unique): "
+        "the answer is more than one array (a rotation and what is said of it): "
         "accept application/json",
     )
 
@@ -145,6 +145,15 @@ ROTATIONS_IN = Binary(
     default_body=rotation_body,
     answer=_not_one_array,
     body="the rotation's array (by default its first, as for convert)",
+    answers="none: the answer is JSON (406 otherwise)",
+)
+
+#: align takes `target` as .npy (source in the header), or both as one .npz.
+PAIRS_IN = Binary(
+    default_body=lambda header: ("target",),
+    answer=_not_one_array,
+    body="`target` (N × 3; `source` then in the header), or both as one .npz "
+    "(numpy.savez with members target.npy and source.npy)",
     answers="none: the answer is JSON (406 otherwise)",
 )
 
@@ -167,6 +176,7 @@ OPERATIONS = (
         request=ss.AlignRequest,
         response=ss.AlignResponse,
         run=align,
+        binary=PAIRS_IN,
     ),
     Operation(
         path=f"{PREFIX}/random",
