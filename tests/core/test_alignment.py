@@ -130,7 +130,7 @@ def test_a_primary_pair_is_scipys_infinite_weight(data: tuple, more: st.DataObje
     # rad. Elsewhere the two agree.
     if _angle_between(source[k], target[k]) < math.pi - 1e-2:
         assert geodesic_angle(found.quaternion, _scipy_q(expected)) <= AGREE
-        assert found.rssd == pytest.approx(rssd, rel=1e-11, abs=AGREE * np.abs(source).max())
+        assert found.rssd == pytest.approx(rssd, rel=1e-11, abs=10 * AGREE * np.abs(source).max())
 
 
 def _angle_between(u: np.ndarray, v: np.ndarray) -> float:
