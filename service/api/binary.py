@@ -73,14 +73,19 @@ def parse_binary(
     except MalformedJSONError as malformed:
         detail = str(malformed).replace("the body ", "it ", 1)
         raise ProblemError(400, f"the {FIELDS_HEADER} header: {detail}") from None
-    arrays: list[tuple[Path, bytes | bytearray]]
+    arrays: list[tuple[Path, bytes | bytearray | memoryview]]
     try:
         if npz.is_npz(body):
             if body_pointer is not None and body_pointer.strip():
                 raise ProblemError(
                     400, f"an .npz body names its members itself: leave out {BODY_HEADER}"
                 )
-            arrays = [(_member_path(model, name), data) for name, data in npz.members(body).items()]
+            accepted = {"/".join(map(str, path)): path for path in _array_paths(model)}
+            try:
+                found = npz.members(body, accepted)
+            except npz.UnknownMemberError as unknown:
+                raise _unknown_member(model, unknown.name) from None
+            arrays = [(accepted[name], data) for name, data in found.items()]
         else:
             arrays = [(_body_path(model, binary, document, body_pointer), body)]
         return _validated(model, document, [(path, _read(data, path)) for path, data in arrays])
@@ -88,7 +93,7 @@ def parse_binary(
         raise ProblemError(400, str(malformed)) from None
 
 
-def _read(data: bytes | bytearray, path: Path) -> np.ndarray:
+def _read(data: bytes | bytearray | memoryview, path: Path) -> np.ndarray:
     try:
         return npy.read(data)
     except InvalidValueError as error:
@@ -99,18 +104,15 @@ def _array_paths(model: type[BaseModel]) -> set[Path]:
     return {field.path for field in batch_fields(model)}
 
 
-def _member_path(model: type[BaseModel], name: str) -> Path:
-    """The field an .npz member stands for: its name is the field's JSON pointer without
-    the leading slash (``target``, ``rotation/wxyz``)."""
-    path = tuple(name.split("/"))
-    if path not in _array_paths(model):
-        choices = ", ".join(sorted("/".join(map(str, p)) for p in _array_paths(model)))
-        raise ProblemError(
-            422,
-            f"the .npz member {name}.npy: a member is one of {choices} (.npy after it)",
-            [{"pointer": "", "detail": f"{name!r} is not an array field"}],
-        )
-    return path
+def _unknown_member(model: type[BaseModel], name: str) -> ProblemError:
+    """A 422 for an .npz member named after no array field (a member's name is its
+    field's JSON pointer without the leading slash: ``target``, ``rotation/wxyz``)."""
+    choices = ", ".join(sorted("/".join(map(str, p)) for p in _array_paths(model)))
+    return ProblemError(
+        422,
+        f"the .npz member {name}.npy: a member is one of {choices} (.npy after it)",
+        [{"pointer": "", "detail": f"{name!r} is not an array field"}],
+    )
 
 
 def _body_path(

@@ -146,7 +146,8 @@ def align(
         return _about_primary(a, b, w, exponents, primary)
     q, unique, matrix = _by_svd(a, b, w, want_sensitivity=sensitivity)
     if matrix is not None:
-        matrix = np.ldexp(matrix, -(a_exp + b_exp))  # invariant to w's scale
+        with np.errstate(over="ignore"):  # beyond float64: refused by the caller
+            matrix = np.ldexp(matrix, -(a_exp + b_exp))  # invariant to w's scale
     return Alignment(q, _residual_root(q, a, b, w, exponents), unique, matrix)
 
 
@@ -174,9 +175,12 @@ def _by_svd(
             "degenerate geometry); ask without sensitivity for the rotation and unique",
             ("sensitivity",),
         )
-    zeta = (s[0] + s[1]) * (s[1] + s[2]) * (s[2] + s[0])
-    kappa = s[0] * s[1] + s[1] * s[2] + s[2] * s[0]
-    matrix = np.mean(w) / zeta * (kappa * np.eye(3) + big_b @ big_b.T)
+    # In units of s₁ (ζ ∝ s₁³ underflows for s₁ near 1e-110; the quotient need not).
+    r, unit_b = s / s[0], big_b / s[0]
+    zeta = (r[0] + r[1]) * (r[1] + r[2]) * (r[2] + r[0])
+    kappa = r[0] * r[1] + r[1] * r[2] + r[2] * r[0]
+    with np.errstate(over="ignore"):  # beyond float64: refused by the caller
+        matrix = (np.mean(w) / s[0]) / zeta * (kappa * np.eye(3) + unit_b @ unit_b.T)
     return q, unique, matrix
 
 

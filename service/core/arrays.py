@@ -92,7 +92,8 @@ def non_negative_zero(array: Any) -> Any:
 def checked_weights(weights: ArrayLike | None, n: int) -> tuple[FloatArray, int]:
     """(w, e): weights ``(n,)`` from ``weights`` (one number broadcasts; None is all 1),
     each finite and >= 0, not all 0, as w · 2**e with the largest w in [0.5, 1) (the
-    scaling is exact): sums of a million of them cannot overflow.
+    scaling is exact but for weights below 2**-1074 of the largest, which become the
+    smallest positive float): sums of a million of them cannot overflow.
 
     Raises :class:`InvalidValueError` at the first offending weight (its index when a
     list), or for a list of another length than ``n``.
@@ -111,4 +112,8 @@ def checked_weights(weights: ArrayLike | None, n: int) -> tuple[FloatArray, int]
     if largest == 0 and n > 0:
         raise InvalidValueError("the weights must not all be 0")
     exponent = np.frexp(largest)[1] if largest > 0 else 0
-    return np.ldexp(np.broadcast_to(array, (n,)), -exponent), int(exponent)
+    with np.errstate(under="ignore"):
+        scaled = np.ldexp(np.broadcast_to(array, (n,)), -exponent)
+    # A weight below 2**-1074 of the largest adds nothing to a sum, but stays positive
+    # (the rotation it weighs still counts, in a dispersion's max).
+    return np.where((scaled == 0) & (array > 0), 5e-324, scaled), int(exponent)

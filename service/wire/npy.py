@@ -39,7 +39,7 @@ class MalformedNpyError(Exception):
     """The body is not a well-formed .npy file; ``str(self)`` says why."""
 
 
-def read(body: bytes | bytearray) -> FloatArray:
+def read(body: bytes | bytearray | memoryview) -> FloatArray:
     """The float64 array stored in ``body`` (a view of it where no conversion is needed)."""
     if len(body) < 10 or bytes(body[:6]) != _MAGIC:
         raise MalformedNpyError(r"the body is not a .npy file: it does not start with \x93NUMPY")

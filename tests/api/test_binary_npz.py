@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import io
 import json
+import struct
 import zipfile
+import zlib
 from typing import Any
 
 import numpy as np
@@ -122,3 +124,39 @@ def test_a_member_of_no_field_or_a_wrong_dtype_is_a_422_naming_it() -> None:
         "align", _savez(target=np.eye(3), source=np.eye(3)), **{"Rotation-Body": "/target"}
     )
     assert "leave out Rotation-Body" in problem(named, 400)["detail"]
+
+
+def _local(name: bytes, data: bytes) -> bytes:
+    crc = zlib.crc32(data)
+    sizes = (crc, len(data), len(data), len(name), 0)
+    return struct.pack("<4sHHHHHIIIHH", b"PK\x03\x04", 20, 0, 0, 0, 0, *sizes) + name
+
+
+def _entry(name: bytes, data: bytes, offset: int) -> bytes:
+    crc = zlib.crc32(data)
+    fields = (crc, len(data), len(data), len(name), 0, 0, 0, 0, 0, offset)
+    return struct.pack("<4sHHHHHHIIIHHHHHII", b"PK\x01\x02", 20, 20, 0, 0, 0, 0, *fields) + name
+
+
+def _end(count: int, directory: bytes, offset: int) -> bytes:
+    return struct.pack("<4sHHHHIIH", b"PK\x05\x06", 0, 0, count, count, len(directory), offset, 0)
+
+
+def test_a_directory_longer_than_its_count_says_is_refused_before_it_is_read() -> None:
+    """A record saying 1 member before a directory of 100,000 entries (zipfile would read
+    them all): refused from the record's bounds."""
+    local = _local(b"target.npy", b"")
+    directory = b"".join(_entry(b"m%06d.npy" % i, b"", 0) for i in range(100_000))
+    body = local + directory + _end(1, directory, len(local))
+    assert "central directory" in problem(_post("align", body), 400)["detail"]
+
+
+def test_overlapping_members_are_refused() -> None:
+    """Member 0's data is member 1's header and data (a quadratic blow-up when read)."""
+    second = _local(b"source.npy", THREE) + THREE
+    first = _local(b"target.npy", second) + second
+    directory = _entry(b"target.npy", second, 0) + _entry(
+        b"source.npy", THREE, len(_local(b"target.npy", second))
+    )
+    body = first + directory + _end(2, directory, len(first))
+    assert "overlaps" in problem(_post("align", body), 400)["detail"]

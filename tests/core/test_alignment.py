@@ -290,3 +290,11 @@ def test_a_zero_vector_is_named() -> None:
     with pytest.raises(InvalidValueError) as error:
         align(np.eye(3)[:2], source, _w(None, 2))
     assert error.value.path == ("source", 1)
+
+
+def test_a_sensitivity_of_tiny_singular_values_is_finite() -> None:
+    """ζ ∝ s₁³ would underflow at s ≈ 1e-120; the sensitivity (≈ 1e119) does not."""
+    target = np.array([[1.0, 0, 0], [0, 1e-120, 0], [0, 0, 1e-120]])
+    found = align(target, np.eye(3), _w(np.array([2.0**-900, 1, 1]), 3), sensitivity=True)
+    assert found.sensitivity is not None and np.isfinite(found.sensitivity).all()
+    assert found.sensitivity[0, 0] == pytest.approx(1e120 / 3, rel=1e-12)

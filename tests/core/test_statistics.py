@@ -306,3 +306,9 @@ def test_random_rotations_are_haar_uniform() -> None:
     rng = np.random.default_rng(1)
     uniform_euler = Rotation.from_euler("zyx", rng.uniform(-np.pi, np.pi, (200_000, 3)))
     assert min(_haar_p_values(uniform_euler.as_quat(scalar_first=True))) < 1e-10
+
+
+def test_a_weight_too_small_to_add_still_counts_in_the_dispersion() -> None:
+    q = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0]])
+    found = mean(q, _weights([1e300, 1e-30], 2))
+    assert found.max == math.pi and np.array_equal(found.quaternion, q[0])

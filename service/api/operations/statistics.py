@@ -67,12 +67,13 @@ def _pairs(request: ss.AlignRequest, batches: Batches) -> tuple[Any, Any, bool]:
     """(target, source) as ``(N, 3)``, and whether they were given as batches."""
     for name in ("target", "source"):
         batches.check_length((name,), len(getattr(request, name)))
+    batched = np.ndim(request.target) == 2
     target = np.atleast_2d(np.asarray(request.target, dtype=np.float64))
     source = np.atleast_2d(np.asarray(request.source, dtype=np.float64))
-    batched = isinstance(request.target, np.ndarray)
-    if batched != isinstance(request.source, np.ndarray) or len(target) != len(source):
-        wanted = f"{len(target)} vectors" if batched else "one vector"
-        raise invalid(("source",), f"expected {wanted}, as in target, got {len(source)}")
+    if batched != (np.ndim(request.source) == 2) or len(target) != len(source):
+        wanted = f"a batch of {len(target)} vectors" if batched else "one vector"
+        got = f"a batch of {len(source)}" if np.ndim(request.source) == 2 else "one vector"
+        raise invalid(("source",), f"expected {wanted}, as target is, got {got}")
     if len(target) == 0:
         raise invalid(("target",), "needs at least one pair of vectors")
     for name, values in (("target", target), ("source", source)):
