@@ -121,9 +121,11 @@ def test_a_primary_pair_is_scipys_infinite_weight(data: tuple, more: st.DataObje
     )
     assert abs(torque) <= 1e-14 * scale
     assert found.unique
-    # Never a worse fit than scipy's (whose primary pair, matched to ~1e-13 only, leaves
-    # the others that much more room).
-    assert found.rssd <= rssd + 1e-12 * np.abs(source).max()
+    # Never a worse fit than scipy's where scipy matches its primary pair (to ~1e-13,
+    # which leaves the others that much more room; where it misses the pair, as in the
+    # test below, its fit of the others can look better).
+    if _angle_between(expected.apply(source[k]), target[k]) < 1e-12:
+        assert found.rssd <= rssd + 1e-12 * np.abs(source).max()
     # Within 1e-2 rad of antiparallel primary vectors scipy turns by a flip and a Taylor
     # series; there it is off by up to 1e-13, and for a primary pair antiparallel but for
     # a 1e-161 component (tests/core/test_alignment.py::test_scipy_misses_...) by 4.6e-3
