@@ -1,0 +1,168 @@
+"""Every reading of a few numbers as a rotation: the candidates of the convention finder.
+
+A tool prints a rotation as numbers under its own conventions. A *reading* is one
+set of those conventions: what the numbers are (a quaternion, a matrix, Euler
+angles, ...), their order, their units, the quaternion algebra, and whether they
+describe the rotation itself (active) or the frame transformation (passive). Each
+reading gives the rotation the tool meant, as this service's unit quaternion
+(active, Hamilton, as everywhere in the core).
+
+Readings that give the same rotation whatever the numbers are one *candidate*
+with several names: a JPL quaternion has the components of the Hamilton one of
+the same rotation (docs/conventions.md, "JPL quaternions"), and a row-major
+matrix of the frame transformation is a column-major matrix of the rotation.
+The passive reading of any kind is the inverse rotation of its active reading
+(the frame transformation undoes the rotation).
+
+Counts: 3 numbers are Euler angles (12 sequences, intrinsic or extrinsic), a
+rotation vector (radians or degrees), modified Rodrigues parameters or a Gibbs
+vector; 4 are a quaternion (scalar first or last) or an axis and an angle (the
+angle last or first, radians or degrees); 9 are a matrix (rows or columns).
+Numbers that cannot be read so (a zero quaternion or axis, a Gibbs vector...)
+simply give no candidate of that kind.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from functools import partial
+
+import numpy as np
+
+from .arrays import FloatArray
+from .axis_angle import quaternion_from_axis_angle
+from .errors import InvalidValueError
+from .euler import quaternion_from_euler
+from .gibbs import quaternion_from_gibbs
+from .matrix import quaternion_from_matrix
+from .mrp import quaternion_from_mrp
+from .quaternion import conjugate
+from .rotation_vector import quaternion_from_rotation_vector
+from .unit import quaternion_from_wxyz
+
+__all__ = ["KINDS", "Reading", "candidates"]
+
+#: The kinds of reading, by how many numbers they take.
+KINDS = {
+    3: ("euler", "rotation_vector", "mrp", "gibbs"),
+    4: ("quaternion", "axis_angle"),
+    9: ("matrix",),
+}
+_SEQUENCES = tuple(a + b + c for a in "xyz" for b in "xyz" for c in "xyz" if a != b and b != c)
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One set of conventions for a tool's numbers (fields that do not apply are None).
+
+    ``order``: a quaternion's ``wxyz`` or ``xyzw``; axis-angle's ``axis, angle`` or
+    ``angle, axis``; a matrix's ``rows`` or ``columns`` (the nine numbers row by row,
+    or column by column). ``passive``: the numbers describe the frame transformation.
+    """
+
+    kind: str
+    passive: bool
+    order: str | None = None
+    algebra: str | None = None
+    sequence: str | None = None
+    intrinsic: bool | None = None
+    degrees: bool | None = None
+
+
+Found = list[tuple[tuple[Reading, ...], FloatArray]]
+
+
+def _attempt(make: Callable[[], FloatArray]) -> FloatArray | None:
+    """A reading's rotation, or None where the numbers cannot be so read."""
+    try:
+        return make()
+    except InvalidValueError:
+        return None
+
+
+def _quaternions(n: FloatArray) -> Found:
+    found: Found = []
+    for order, wxyz in (("wxyz", n), ("xyzw", n[[3, 0, 1, 2]])):
+        q = _attempt(partial(quaternion_from_wxyz, wxyz))
+        if q is None:
+            continue
+        hamilton = Reading("quaternion", False, order, "hamilton")
+        # A JPL quaternion has the components of the Hamilton quaternion of the same
+        # rotation (its C(q) is that rotation's frame transformation): the algebras
+        # differ in products, not in what one quaternion's numbers mean.
+        found.append(((hamilton, replace(hamilton, algebra="jpl")), q))
+        found.append(((replace(hamilton, passive=True),), conjugate(q)))
+    return found
+
+
+def _matrices(n: FloatArray) -> Found:
+    q = _attempt(partial(quaternion_from_matrix, n.reshape(3, 3), orthonormalize=True))
+    if q is None:
+        return []
+    by_rows = Reading("matrix", False, "rows")
+    # Columns read as rows are the transpose: the frame transformation's matrix.
+    return [
+        ((by_rows, Reading("matrix", True, "columns")), q),
+        ((replace(by_rows, passive=True), Reading("matrix", False, "columns")), conjugate(q)),
+    ]
+
+
+def _singles(n: FloatArray) -> list[tuple[Reading, Callable[[], FloatArray]]]:
+    """The active readings of the kinds that have no equivalent names, and how to make
+    each one's rotation."""
+    found: list[tuple[Reading, Callable[[], FloatArray]]] = []
+    for degrees in (False, True):
+        if len(n) == 4:
+            for order, axis, angle in (("axis, angle", n[:3], n[3]), ("angle, axis", n[1:], n[0])):
+                reading = Reading("axis_angle", False, order, degrees=degrees)
+                found.append(
+                    (reading, partial(quaternion_from_axis_angle, axis, angle, degrees=degrees))
+                )
+            continue
+        for sequence in _SEQUENCES:
+            for intrinsic in (True, False):
+                reading = Reading(
+                    "euler", False, sequence=sequence, intrinsic=intrinsic, degrees=degrees
+                )
+                make = partial(
+                    quaternion_from_euler, sequence, n, intrinsic=intrinsic, degrees=degrees
+                )
+                found.append((reading, make))
+        vector = partial(quaternion_from_rotation_vector, n, degrees=degrees)
+        found.append((Reading("rotation_vector", False, degrees=degrees), vector))
+    if len(n) == 3:
+        found.append((Reading("mrp", False), partial(quaternion_from_mrp, n)))
+        found.append((Reading("gibbs", False), partial(quaternion_from_gibbs, n)))
+    return found
+
+
+def candidates(
+    numbers: FloatArray, kind: str | None = None
+) -> tuple[list[tuple[Reading, ...]], FloatArray]:
+    """Every candidate reading of ``numbers`` (3, 4 or 9 finite floats; ``kind`` limits
+    them to one kind), each a tuple of equivalent readings, and their rotations as
+    unit quaternions ``(K, 4)``, in one fixed order.
+
+    :class:`InvalidValueError` when no kind takes that many numbers.
+    """
+    n = np.asarray(numbers, dtype=np.float64).reshape(-1)
+    kinds = KINDS.get(len(n), ())
+    if kind is not None:
+        kinds = tuple(k for k in kinds if k == kind)
+    if not kinds:
+        wanted = ", ".join(f"{count} for {' or '.join(k)}" for count, k in KINDS.items())
+        raise InvalidValueError(f"{len(n)} numbers are no rotation this reads ({wanted})")
+    groups: Found = []
+    if "quaternion" in kinds:
+        groups += _quaternions(n)
+    if "matrix" in kinds:
+        groups += _matrices(n)
+    for reading, make in _singles(n):
+        q = _attempt(make) if reading.kind in kinds else None
+        if q is not None:  # the active reading, and the passive one: its inverse
+            groups.append(((reading,), q))
+            groups.append(((replace(reading, passive=True),), conjugate(q)))
+    if not groups:
+        return [], np.empty((0, 4))
+    return [names for names, _ in groups], np.stack([np.asarray(q) for _, q in groups])
