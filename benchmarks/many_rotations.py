@@ -17,12 +17,8 @@ from __future__ import annotations
 
 import argparse
 import io
-import statistics
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import httpx
 import numpy as np
@@ -32,20 +28,12 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from scipy.spatial.transform import Rotation  # noqa: E402
+from timing import timed  # noqa: E402
 
 from service.core.alignment import align  # noqa: E402
 from service.core.arrays import checked_weights  # noqa: E402
 from service.core.mean import mean  # noqa: E402
 from tests.live_server import running_server  # noqa: E402
-
-
-def timed(function: Callable[[], Any], repeat: int) -> tuple[float, float]:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times), statistics.median(times)
 
 
 def _npy(array: np.ndarray) -> bytes:

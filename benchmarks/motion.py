@@ -12,9 +12,7 @@ work in process in the core alone, and scipy's Slerp and RotationSpline.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import httpx
@@ -25,18 +23,10 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp  # noqa: E402
+from timing import timed  # noqa: E402
 
 from service.core import motion, spline  # noqa: E402
 from tests.live_server import running_server  # noqa: E402
-
-
-def timed(function, repeat: int) -> tuple[float, float]:
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times), statistics.median(times)
 
 
 def main() -> None:

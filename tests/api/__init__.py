@@ -7,6 +7,7 @@ quaternion algebra), so a wrong convention in the service cannot hide behind the
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from collections.abc import Iterable
@@ -220,3 +221,10 @@ def operation_error(client: Any, operation: str, body: dict[str, Any]) -> dict[s
     """The first error of a 422 from /v1/rotations/``operation``, checked as a problem."""
     found = problem(post_operation(client, operation, body), 422, body)
     return dict(found["errors"][0])
+
+
+def npy_bytes(array: np.ndarray) -> bytes:
+    """``array`` as the bytes of a .npy file."""
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()

@@ -16,6 +16,7 @@ from fastapi.testclient import TestClient
 
 from service.app import app
 from service.wire import npz
+from tests.api import npy_bytes as _npy
 from tests.api import operation_answer, problem
 
 NPY = {"content-type": "application/x-npy"}
@@ -55,12 +56,6 @@ def test_align_takes_its_pairs_as_one_npz(client: Any) -> None:
             client, "align", {"target": target.tolist(), "source": source.tolist()}
         )["rotation"]
     )
-
-
-def _npy(array: np.ndarray) -> bytes:
-    buffer = io.BytesIO()
-    np.save(buffer, array)
-    return buffer.getvalue()
 
 
 def test_apply_takes_rotations_and_vectors_as_one_npz(client: Any) -> None:

@@ -15,6 +15,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from service.api import rotations as api_rotations
 from service.app import app
+from tests.api import npy_bytes as _npy
 from tests.api import operation_answer as _ok
 from tests.api import operation_error as _error
 from tests.api import post_operation as _post
@@ -169,12 +170,6 @@ def test_continuous_signs_of_a_single_result_are_its_canonical_one(client: Any) 
     ):
         q = _ok(client, operation, body)["rotation"]["quaternion"]["wxyz"]
         assert q[0] > 0
-
-
-def _npy(array: np.ndarray) -> bytes:
-    buffer = io.BytesIO()
-    np.save(buffer, array)
-    return buffer.getvalue()
 
 
 def test_query_times_and_rates_as_npy(client: Any) -> None:

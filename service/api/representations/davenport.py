@@ -19,7 +19,7 @@ from ..schemas.arrays import ANY_LENGTH, ItemArray
 from ..schemas.base import ResponseModel, StrictModel, fixed_size
 from .axis_angle import VECTOR
 from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
-from .euler import ANGLES, FLAGS_DESCRIPTION, BooleanOrBatch, one_angle_each
+from .euler import ANGLES, FLAGS_DESCRIPTION, BooleanOrBatch, lock_flags, one_angle_each
 
 AXES = ItemArray(
     "Axes",
@@ -143,7 +143,7 @@ def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
         "axes": options.davenport_axes,
         "intrinsic": options.davenport_intrinsic,
         "angles": angles,
-        "gimbal_lock": lock.astype(bool) if isinstance(lock, np.ndarray) else bool(lock),
+        "gimbal_lock": lock_flags(lock),
     }
 
 

@@ -119,6 +119,11 @@ class EulerOut(ResponseModel):
     gimbal_lock: BooleanOrBatch = Field(description=FLAGS_DESCRIPTION, examples=[False])
 
 
+def lock_flags(lock: Any) -> Any:
+    """The gimbal-lock flag(s) of an angles kernel (0.0 or 1.0 each) as booleans."""
+    return lock.astype(bool) if isinstance(lock, np.ndarray) else bool(lock)
+
+
 def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
     angles, lock = run(
         TO_EULER,
@@ -131,7 +136,7 @@ def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
         "sequence": options.euler_sequence,
         "intrinsic": options.euler_intrinsic,
         "angles": angles,
-        "gimbal_lock": lock.astype(bool) if isinstance(lock, np.ndarray) else bool(lock),
+        "gimbal_lock": lock_flags(lock),
     }
 
 
