@@ -16,7 +16,7 @@ Every function raises :class:`InvalidValueError` (and nothing else) for input
 values it cannot accept.
 """
 
-from . import quaternion
+from . import axes, quaternion
 from .angles import degrees_from_radians
 from .arrays import broadcast_to_batch, checked_array, common_batch
 from .axis_angle import (
@@ -93,6 +93,7 @@ __all__ = [
     "InvalidValueError",
     "apply",
     "apply_one",
+    "axes",
     "axis_angle_and_vector_from_precise",
     "axis_angle_from_precise",
     "axis_angle_from_quaternion",

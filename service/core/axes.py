@@ -1,0 +1,174 @@
+"""Coordinate systems other tools write their numbers in, and the change of basis between them.
+
+A system says which physical direction each of its axes points along, as three
+letters: of a body, F/B (forward, back), L/R (left, right), U/D (up, down); of the
+world, E/W (east, west), N/S (north, south), U/D. Each of the three pairs appears
+once, in any order; the handedness follows from the letters (``FLU``, ROS's body, is
+right-handed; ``RUF``, Unity's, left-handed). Named systems are spellings with a name.
+
+A rotation written in system A is the same physical rotation written in B as
+R_B = P R_A Pᵀ, P the signed permutation that takes coordinates in A to coordinates
+in B. R_B is a proper rotation even when P is not (det P = −1 between handednesses):
+the quaternion (w, v) becomes (w, det P · P v). Every map here is a signed
+permutation of the numbers, so it is exact: A to B and back is the identity, bit for
+bit. Body and world systems share no directions but up and down, so none maps to the
+other: that takes a pose, not a change of basis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .arrays import FloatArray
+from .errors import InvalidValueError
+
+#: The unit vector of each direction in the family's right-handed reference system
+#: (FLU for a body, ENU for the world).
+_BODY = {"F": (1, 0, 0), "B": (-1, 0, 0), "L": (0, 1, 0), "R": (0, -1, 0)}
+_WORLD = {"E": (1, 0, 0), "W": (-1, 0, 0), "N": (0, 1, 0), "S": (0, -1, 0)}
+_VERTICAL = {"U": (0, 0, 1), "D": (0, 0, -1)}
+_WORDS = {
+    "F": "forward",
+    "B": "back",
+    "L": "left",
+    "R": "right",
+    "U": "up",
+    "D": "down",
+    "E": "east",
+    "W": "west",
+    "N": "north",
+    "S": "south",
+}
+
+#: Named systems: the letters of +x, +y, +z.
+NAMED = {
+    "ros": "FLU",  # REP 103, a body
+    "flu": "FLU",
+    "frd": "FRD",  # aircraft and PX4 bodies
+    "enu": "ENU",  # REP 103's world
+    "ned": "NED",  # aircraft and PX4's world
+    "opencv": "RDF",  # a camera: x right, y down, looking along z
+    "opengl": "RUB",  # a camera: x right, y up, looking along −z
+    "unity": "RUF",  # left-handed
+    "unreal": "FRU",  # left-handed
+}
+
+
+@dataclass(frozen=True)
+class AxisSystem:
+    """A coordinate system: ``rows[i]`` is the reference-system unit vector of axis i,
+    so that coordinates in it are ``rows @ v`` for coordinates v in the reference."""
+
+    name: str
+    letters: str
+    family: str  # "body" or "world"
+    rows: tuple[tuple[int, int, int], ...]
+
+    @property
+    def right_handed(self) -> bool:
+        return round(float(np.linalg.det(np.array(self.rows)))) == 1
+
+    def describe(self) -> str:
+        words = ", ".join(
+            f"{axis} {_WORDS[letter]}" for axis, letter in zip("xyz", self.letters, strict=True)
+        )
+        hand = "right-handed" if self.right_handed else "left-handed"
+        return f"{self.name} ({words}; {hand})"
+
+
+def axis_system(spelling: str) -> AxisSystem:
+    """The system a name (``"ros"``, ``"unity"``, …) or three letters (``"RDF"``) stand
+    for, case-insensitive; :class:`InvalidValueError` saying what is wrong otherwise."""
+    key = spelling.strip()
+    letters = NAMED.get(key.lower(), key.upper())
+    if len(letters) != 3 or any(letter not in _WORDS for letter in letters):
+        raise InvalidValueError(
+            f"unknown axes {spelling!r}: a name ({', '.join(sorted(NAMED))}) or three "
+            "letters, one of each pair F/B, L/R, U/D (a body) or E/W, N/S, U/D (the world)"
+        )
+    horizontal = _BODY if any(letter in _BODY for letter in letters) else _WORLD
+    family = "body" if horizontal is _BODY else "world"
+    directions = {**horizontal, **_VERTICAL}
+    if any(letter not in directions for letter in letters):
+        raise InvalidValueError(
+            f"axes {spelling!r} mix a body's directions (F/B, L/R) with the world's (E/W, N/S)"
+        )
+    rows = tuple(directions[letter] for letter in letters)
+    if abs(round(float(np.linalg.det(np.array(rows))))) != 1:
+        raise InvalidValueError(
+            f"axes {spelling!r} name a direction twice: each pair once, as "
+            + ("F/B, L/R, U/D" if family == "body" else "E/W, N/S, U/D")
+        )
+    name = key.lower() if key.lower() in NAMED else letters
+    return AxisSystem(name, letters, family, rows)
+
+
+@dataclass(frozen=True)
+class ChangeOfBasis:
+    """Coordinates in ``source`` to coordinates in ``target``: component i of the result
+    is ``signs[i]`` times component ``order[i]`` of the input (P = the signed
+    permutation matrix of that)."""
+
+    source: AxisSystem
+    target: AxisSystem
+    order: tuple[int, int, int]
+    signs: tuple[int, int, int]
+
+    @property
+    def determinant(self) -> int:
+        permutation = np.eye(3, dtype=int)[list(self.order)]
+        return round(float(np.linalg.det(permutation))) * int(np.prod(self.signs))
+
+    @property
+    def matrix(self) -> FloatArray:
+        p = np.zeros((3, 3))
+        for i, (j, sign) in enumerate(zip(self.order, self.signs, strict=True)):
+            p[i, j] = sign
+        return p
+
+    def vectors(self, v: Any) -> FloatArray:
+        """P v for vectors ``(..., 3)``: exact."""
+        v = np.asarray(v, dtype=np.float64)
+        signs = np.array(self.signs, dtype=np.float64)
+        result: FloatArray = v[..., list(self.order)] * signs
+        return result
+
+    def quaternions(self, q: Any) -> FloatArray:
+        """(w, det P · P v) for quaternions ``(..., 4)`` written w, x, y, z (or precise
+        ones, ``(..., 4, 2)``, each part the same): exact."""
+        q = np.asarray(q, dtype=np.float64)
+        order = [0, *(1 + j for j in self.order)]
+        signs = np.array([1, *(self.determinant * s for s in self.signs)], dtype=np.float64)
+        precise = q.ndim >= 2 and q.shape[-2:] == (4, 2)
+        result: FloatArray = q[..., order, :] * signs[:, None] if precise else q[..., order] * signs
+        return result
+
+    def matrices(self, r: Any) -> FloatArray:
+        """P R Pᵀ for matrices ``(..., 3, 3)``: exact."""
+        r = np.asarray(r, dtype=np.float64)
+        signs = np.array(self.signs, dtype=np.float64)
+        picked = r[..., list(self.order), :][..., :, list(self.order)]
+        result: FloatArray = picked * signs[:, None] * signs[None, :]
+        return result
+
+    def inverse(self) -> ChangeOfBasis:
+        return change_of_basis(self.target, self.source)
+
+
+def change_of_basis(source: AxisSystem | str, target: AxisSystem | str) -> ChangeOfBasis:
+    """The change of basis from ``source`` to ``target`` (systems or their spellings);
+    :class:`InvalidValueError` between a body's system and the world's."""
+    a = source if isinstance(source, AxisSystem) else axis_system(source)
+    b = target if isinstance(target, AxisSystem) else axis_system(target)
+    if a.family != b.family:
+        raise InvalidValueError(
+            f"{a.describe()} is a {a.family}'s system and {b.describe()} a {b.family}'s: "
+            "no change of basis relates them (that takes the body's pose in the world)"
+        )
+    p = np.array(b.rows) @ np.array(a.rows).T  # v_B = S_B S_Aᵀ v_A
+    order = tuple(int(np.flatnonzero(row)[0]) for row in p)
+    signs = tuple(int(row[j]) for row, j in zip(p, order, strict=True))
+    return ChangeOfBasis(a, b, order, signs)  # type: ignore[arg-type]
