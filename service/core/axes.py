@@ -54,6 +54,8 @@ NAMED = {
     "opengl": "RUB",  # a camera: x right, y up, looking along −z
     "unity": "RUF",  # left-handed
     "unreal": "FRU",  # left-handed
+    "blender": "LBU",  # a model's own: its front faces −y, the front view looks along +y
+    "gltf": "LUF",  # an asset's own: its front faces +z, its left side +x
 }
 
 

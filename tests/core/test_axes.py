@@ -64,6 +64,8 @@ def test_every_spelling_is_a_system_with_its_handedness() -> None:
         ("opengl", "RUB", True),
         ("unity", "RUF", False),
         ("unreal", "FRU", False),
+        ("blender", "LBU", True),
+        ("gltf", "LUF", True),
     ],
 )
 def test_named_systems(name: str, letters: str, right_handed: bool) -> None:
@@ -164,3 +166,55 @@ def test_a_batch_is_its_items() -> None:
     batch = change.quaternions(q)
     for i in range(0, 1000, 97):
         assert change.quaternions(q[i]).tobytes() == batch[i].tobytes()
+
+
+def test_blender_to_gltf_is_the_exporters_swizzle() -> None:
+    """KhronosGroup/glTF-Blender-IO writes a Blender location (x, y, z) as (x, z, −y)."""
+    v = np.array([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(axes.change_of_basis("blender", "gltf").vectors(v), [1, 3, -2])
+
+
+def unreal_rotation_matrix(pitch: float, yaw: float, roll: float) -> np.ndarray:
+    """FRotationMatrix of Unreal's source (degrees in, row-vector convention v' = v M),
+    written out from its published formula, as the oracle."""
+    sp, cp = np.sin(np.radians(pitch)), np.cos(np.radians(pitch))
+    sy, cy = np.sin(np.radians(yaw)), np.cos(np.radians(yaw))
+    sr, cr = np.sin(np.radians(roll)), np.cos(np.radians(roll))
+    return np.array(
+        [
+            [cp * cy, cp * sy, sp],
+            [sr * sp * cy - cr * sy, sr * sp * sy + cr * cy, -sr * cp],
+            [-(cr * sp * cy + sr * sy), cy * sr - cr * sp * sy, cr * cp],
+        ]
+    )
+
+
+@given(st.floats(-180, 180), st.floats(-89, 89), st.floats(-180, 180))
+def test_unreals_rotator_is_extrinsic_xyz_with_pitch_and_roll_negated(
+    yaw: float, pitch: float, roll: float
+) -> None:
+    """In Unreal's own axes (FRU), FRotator(pitch, yaw, roll) turns about the fixed x by
+    −roll, then y by −pitch, then z by yaw, in the right-hand formulas this service uses:
+    positive pitch lifts the nose (+x to +z), positive roll drops the right wing (+y to
+    −z), positive yaw turns +x to +y."""
+    ours = Rotation.from_euler("xyz", [-roll, -pitch, yaw], degrees=True).as_matrix()
+    assert np.allclose(ours, unreal_rotation_matrix(pitch, yaw, roll).T, atol=1e-14)
+
+
+def test_unreal_golden_turns() -> None:
+    forward, right = np.array([1.0, 0, 0]), np.array([0, 1.0, 0])
+    assert np.allclose(forward @ unreal_rotation_matrix(90, 0, 0), [0, 0, 1])  # nose up
+    assert np.allclose(forward @ unreal_rotation_matrix(0, 90, 0), [0, 1, 0])  # to the right
+    assert np.allclose(right @ unreal_rotation_matrix(0, 0, 90), [0, 0, -1])  # right wing down
+
+
+def test_unitys_euler_is_extrinsic_zxy_in_its_own_axes() -> None:
+    """Unity documents Quaternion.Euler(x, y, z) as z about z, then x about x, then y about
+    y: extrinsic zxy in Unity's axes (RUF), same formulas. Euler(0, 90, 0) turns forward
+    (+z) to right (+x); read in ROS's axes that is forward to −y, a yaw of −90°."""
+    unity = Rotation.from_euler("zxy", [0, 0, 90], degrees=True)
+    assert np.allclose(unity.apply([0, 0, 1.0]), [1, 0, 0])
+    q_ros = axes.change_of_basis("unity", "ros").quaternions(unity.as_quat(scalar_first=True))
+    ros = Rotation.from_quat(q_ros, scalar_first=True)
+    assert np.allclose(ros.apply([1.0, 0, 0]), [0, -1, 0])
+    assert np.allclose(ros.as_euler("ZYX", degrees=True), [-90, 0, 0])
