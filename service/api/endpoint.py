@@ -51,6 +51,7 @@ from ..wire.body import (
 from ..wire.problems import CLIENT_CLOSED, ProblemError
 from ..wire.responses import json_response, npy_response
 from . import openapi_parts
+from .axes import request_axes
 from .binary import BODY_HEADER, FIELDS_HEADER, Binary, check_fields, parse_binary
 from .rotations import Batches
 from .validation import LARGE_BODY_BYTES, parse
@@ -211,7 +212,7 @@ async def _answer(
             else:
                 parsed = parse(operation.request, data, limits.max_batch)
             del data
-            batches = Batches(limits.max_batch)
+            batches = Batches(limits.max_batch, request_axes(parsed))
             content = operation.run(parsed, batches)
             del parsed
             if batches.size is not None:

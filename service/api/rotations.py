@@ -31,6 +31,7 @@ from .. import core
 from ..core import InvalidValueError
 from ..core.arrays import FloatArray
 from ..wire.problems import Path, ProblemError, invalid, problem_from_core, too_many_items
+from .axes import NO_AXES, RequestAxes, system_of
 from .list_columns import ListColumns, is_batched, kind_of
 from .representations import (
     BY_MODEL,
@@ -54,8 +55,10 @@ class Batches:
     still a batch). Each check is O(1), however many inputs a request has.
     """
 
-    def __init__(self, max_batch: int) -> None:
+    def __init__(self, max_batch: int, axes: RequestAxes = NO_AXES) -> None:
         self.max_batch = max_batch
+        #: The systems the request's numbers are written in, and its answer's.
+        self.axes = axes
         self._first: tuple[Path, int] | None = None
 
     @property
@@ -118,9 +121,10 @@ def rotation_precise(rotation: BaseModel, path: Path, passive: bool, batches: Ba
         batches.record((*path, name), getattr(rotation, name))
     run = MANY if is_batched(rotation) else ONE
     try:
-        return BY_MODEL[type(rotation)].to_quaternion(rotation, run, passive)
+        q = BY_MODEL[type(rotation)].to_quaternion(rotation, run, passive)
     except InvalidValueError as error:
         raise _located(error, rotation, path) from None
+    return batches.axes.rotation(q, system_of(rotation))
 
 
 def rotation_quaternions(
@@ -153,7 +157,8 @@ def rotation_quaternions(
     }
     singles = np.empty((len(rotations), 4, 2))
     for (group, members), place in zip(kinds, places, strict=True):
-        singles[place] = _group_quaternions(group, members, path, passive)
+        q = _group_quaternions(group, members, path, passive)
+        singles[place] = batches.axes.rotation(q, system_of(group))
     n = batches.size
     if n is None:
         return singles
@@ -224,9 +229,11 @@ LAZY_ROWS = 1 << 15
 BLOCK_ROWS = 1 << 14
 
 
-def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, Any]:
+def rotation_result(
+    q: Any, output: OutputSpec, convention: str, axes: RequestAxes
+) -> dict[str, Any]:
     """The ``rotation`` answer of precise unit quaternion(s) ``q``, in the representations
-    asked for.
+    asked for, written in ``axes``'s answer system (and saying it, when one is named).
 
     A large batch's answer is made of :class:`Column` s, each computed from ``q`` a
     block at a time as the answer is written: the answer never holds all its arrays
@@ -264,7 +271,7 @@ def rotation_result(q: Any, output: OutputSpec, convention: str) -> dict[str, An
             for rep in reps
         }
     result["degrees"] = options.degrees
-    return result
+    return axes.answered(result)
 
 
 class Column:

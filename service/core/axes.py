@@ -121,8 +121,9 @@ class ChangeOfBasis:
 
     @property
     def determinant(self) -> int:
-        permutation = np.eye(3, dtype=int)[list(self.order)]
-        return round(float(np.linalg.det(permutation))) * int(np.prod(self.signs))
+        # A permutation of three is even exactly when it is a cyclic shift of (0, 1, 2).
+        even = self.order in ((0, 1, 2), (1, 2, 0), (2, 0, 1))
+        return (1 if even else -1) * self.signs[0] * self.signs[1] * self.signs[2]
 
     @property
     def matrix(self) -> FloatArray:
@@ -147,6 +148,37 @@ class ChangeOfBasis:
         precise = q.ndim >= 2 and q.shape[-2:] == (4, 2)
         result: FloatArray = q[..., order, :] * signs[:, None] if precise else q[..., order] * signs
         return result
+
+    def vector_one(self, v: tuple[float, ...]) -> tuple[float, ...]:
+        """:meth:`vectors` of one vector held as a 3-tuple."""
+        return tuple(sign * v[j] for j, sign in zip(self.order, self.signs, strict=True))
+
+    def quaternion_one(self, q: tuple[Any, ...]) -> tuple[Any, ...]:
+        """:meth:`quaternions` of one quaternion held as a 4-tuple, of floats or of the
+        (high, low) pairs of a precise one."""
+        determinant = self.determinant
+        picked = [(1, q[0])] + [
+            (determinant * sign, q[1 + j]) for j, sign in zip(self.order, self.signs, strict=True)
+        ]
+        return tuple(
+            tuple(sign * part for part in value) if isinstance(value, tuple) else sign * value
+            for sign, value in picked
+        )
+
+    def axial_vectors(self, v: Any) -> FloatArray:
+        """det P · P v for axial vectors ``(..., 3)`` (rotation vectors, angular
+        velocities): exact. They keep their sense of turning in each system's own
+        handedness, so a reflection of the axes flips them once more."""
+        result: FloatArray = self.vectors(v) * self.determinant
+        return result
+
+    def axial_vector_one(self, v: tuple[float, ...]) -> tuple[float, ...]:
+        """:meth:`axial_vectors` of one vector held as a 3-tuple."""
+        return tuple(self.determinant * value for value in self.vector_one(v))
+
+    @property
+    def is_identity(self) -> bool:
+        return self.order == (0, 1, 2) and self.signs == (1, 1, 1)
 
     def matrices(self, r: Any) -> FloatArray:
         """P R Pᵀ for matrices ``(..., 3, 3)``: exact."""

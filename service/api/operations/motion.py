@@ -10,6 +10,7 @@ from ... import core
 from ...core import InvalidValueError, motion, spline
 from ...core.arrays import FloatArray
 from ...wire.problems import Path, ProblemError, invalid, problem_from_core
+from ..axes import system_of
 from ..binary import Binary
 from ..endpoint import Operation
 from ..rotations import Batches, precise, rotation_quaternion, rotation_result
@@ -107,6 +108,7 @@ def interpolate(request: ms.InterpolateRequest, batches: Batches) -> dict[str, A
             precise(tuple(float(x) for x in q[0]) if single else q),
             request.output,
             request.convention,
+            batches.axes,
         )
     }
     if request.rates:
@@ -132,7 +134,8 @@ def angular_velocity(request: ms.AngularVelocityRequest, batches: Batches) -> di
     q = _samples(request.rotation, ("rotation",), passive, batches)
     times = _times(request.times, len(q), ("times",))
     rates = motion.angular_velocity(q, times, frame=request.frame)
-    return {"angular_velocity": _rates_out(rates, request.degrees, False, ("times",))}
+    answer = {"angular_velocity": _rates_out(rates, request.degrees, False, ("times",))}
+    return batches.axes.answered(answer)
 
 
 def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
@@ -140,8 +143,10 @@ def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
     initial = rotation_quaternion(request.initial, ("initial",), passive, batches)
     if not isinstance(initial, tuple):
         raise invalid(("initial",), "expected a single rotation, got a batch")
-    rates = np.atleast_2d(np.asarray(request.angular_velocity, dtype=np.float64))
-    batches.check_length(("angular_velocity",), len(rates))
+    given = np.atleast_2d(np.asarray(request.angular_velocity, dtype=np.float64))
+    batches.check_length(("angular_velocity",), len(given))
+    # Rates are axial vectors, written in the initial rotation's axes.
+    rates = batches.axes.vectors(given, system_of(request.initial), axial=True)
     dt = np.asarray(request.dt, dtype=np.float64)
     if isinstance(request.dt, np.ndarray) and len(dt) != len(rates):
         raise invalid(("dt",), f"expected one step or {len(rates)}, one per rate, got {len(dt)}")
@@ -160,7 +165,8 @@ def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
     except InvalidValueError as error:
         raise problem_from_core(error.within("angular_velocity")) from None
     require_finite(q, ("angular_velocity",), "a rate × dt is not finite in float64")
-    return {"rotation": rotation_result(precise(q), request.output, request.convention)}
+    answer = rotation_result(precise(q), request.output, request.convention, batches.axes)
+    return {"rotation": answer}
 
 
 def _trajectory_answer(content: dict[str, Any]) -> Any:

@@ -9,6 +9,7 @@ import numpy as np
 from ... import core
 from ...core import InvalidValueError
 from ...wire.problems import Path, ProblemError, invalid, problem_from_core
+from ..axes import system_of
 from ..binary import BODY_HEADER, FIELDS_HEADER, Binary, one_array
 from ..endpoint import Operation
 from ..representations import BY_TAG, REGISTRY, run_for
@@ -36,44 +37,47 @@ def _rotation(request: Any, batches: Batches) -> Any:
 
 def convert(request: rs.ConvertRequest, batches: Batches) -> dict[str, Any]:
     q = _rotation(request, batches)
-    return {"rotation": rotation_result(q, request.output, request.convention)}
+    return {"rotation": rotation_result(q, request.output, request.convention, batches.axes)}
 
 
 def compose(request: rs.ComposeRequest, batches: Batches) -> dict[str, Any]:
     passive = request.convention == "passive"
     stack = rotation_quaternions(request.rotations, ("rotations",), passive, batches)
     q = core.precise_compose(stack, intrinsic=request.intrinsic)
-    return {"rotation": rotation_result(q, request.output, request.convention)}
+    return {"rotation": rotation_result(q, request.output, request.convention, batches.axes)}
 
 
 def inverse(request: rs.InverseRequest, batches: Batches) -> dict[str, Any]:
     q = _rotation(request, batches)
     inverted = run_for(q)(core.precise_inverse, q)
-    return {"rotation": rotation_result(inverted, request.output, request.convention)}
+    return {"rotation": rotation_result(inverted, request.output, request.convention, batches.axes)}
 
 
 def power(request: rs.PowerRequest, batches: Batches) -> dict[str, Any]:
     q = _rotation(request, batches)
     raised = run_for(q)(core.precise_power, q, request.exponent)
     require_finite(raised, ("exponent",), "exponent × angle is not finite in float64")
-    return {"rotation": rotation_result(raised, request.output, request.convention)}
+    return {"rotation": rotation_result(raised, request.output, request.convention, batches.axes)}
 
 
 def apply(request: rs.ApplyRequest, batches: Batches) -> dict[str, Any]:
     passive = request.convention == "passive"
     q = _rotation(request, batches)
     batches.record(("vectors",), request.vectors)
+    # The vectors are written in the rotation's axes; both change into the answer's.
+    vectors = batches.axes.vectors(request.vectors, system_of(request.rotation))
     try:
-        if isinstance(q, tuple) and isinstance(request.vectors, tuple):
-            rotated: Any = core.apply_one(q, request.vectors, passive=passive)
+        if isinstance(q, tuple) and isinstance(vectors, tuple):
+            rotated: Any = core.apply_one(q, vectors, passive=passive)
         else:
             matrix = run_for(q)(core.matrix_from_precise, q, passive=passive)
-            rotated = core.rotate(np.asarray(matrix), request.vectors)
+            rotated = core.rotate(np.asarray(matrix), vectors)
     except InvalidValueError as error:
         raise problem_from_core(error.within("vectors")) from None
     if isinstance(rotated, np.ndarray):
-        return {"vectors": rotated}  # -0.0 is written 0.0 by the JSON writer, in place
-    return {"vectors": [value + 0.0 for value in rotated]}
+        # -0.0 is written 0.0 by the JSON writer, in place
+        return batches.axes.answered({"vectors": rotated})
+    return batches.axes.answered({"vectors": [value + 0.0 for value in rotated]})
 
 
 def rotation_body(header: Any) -> Path:
@@ -97,7 +101,9 @@ ONE_ARRAY = ", ".join(rep.tag for rep in REGISTRY if rep.answers_one_array) + " 
 
 
 def _rotation_answer(content: dict[str, Any]) -> Any:
-    rotation = {key: value for key, value in content["rotation"].items() if key != "degrees"}
+    rotation = {
+        key: value for key, value in content["rotation"].items() if key not in ("degrees", "axes")
+    }
     return one_array(rotation, ONE_ARRAY)
 
 

@@ -50,7 +50,10 @@ def mean(request: ss.MeanRequest, batches: Batches) -> dict[str, Any]:
     degrees = request.output.degrees
     answer: dict[str, Any] = {
         "rotation": rotation_result(
-            precise(tuple(float(x) for x in found.quaternion)), request.output, request.convention
+            precise(tuple(float(x) for x in found.quaternion)),
+            request.output,
+            request.convention,
+            batches.axes,
         ),
         "dispersion": {
             "rms": float(_angle_out(found.rms, degrees)),
@@ -78,7 +81,8 @@ def _pairs(request: ss.AlignRequest, batches: Batches) -> tuple[Any, Any, bool]:
         raise invalid(("target",), "needs at least one pair of vectors")
     for name, values in (("target", target), ("source", source)):
         require_finite(values, (name,), "must be finite numbers")
-    return target, source, batched
+    axes = batches.axes
+    return axes.vectors(target, request.axes), axes.vectors(source, request.axes), batched
 
 
 def align(request: ss.AlignRequest, batches: Batches) -> dict[str, Any]:
@@ -102,7 +106,7 @@ def align(request: ss.AlignRequest, batches: Batches) -> dict[str, Any]:
     q = conjugate(found.quaternion) if request.convention == "passive" else found.quaternion
     answer: dict[str, Any] = {
         "rotation": rotation_result(
-            precise(tuple(float(x) for x in q)), request.output, request.convention
+            precise(tuple(float(x) for x in q)), request.output, request.convention, batches.axes
         ),
         "rssd": found.rssd,
         "unique": found.unique,
@@ -121,7 +125,7 @@ def random(request: ss.RandomRequest, batches: Batches) -> dict[str, Any]:
         raise invalid(("seed",), f"must be below 2**64 = {SEED_LIMIT}, got {seed}")
     points = random_points(seed, 1 if request.n is None else request.n)
     single = tuple(float(x) for x in points[0]) if request.n is None else points
-    answer = rotation_result(precise(single), request.output, request.convention)
+    answer = rotation_result(precise(single), request.output, request.convention, batches.axes)
     return {"rotation": answer, "seed": seed}
 
 

@@ -76,6 +76,15 @@ else:
             bool,
             Field(description="Whether output angles are in degrees.", examples=[False]),
         ),
+        axes=(
+            Omittable[str],
+            Field(
+                None,
+                description="The coordinate system the rotation is written in (as Axes names "
+                "it), when the request names one.",
+                examples=["opengl"],
+            ),
+        ),
     )
 
 __all__ = [

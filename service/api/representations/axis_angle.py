@@ -14,6 +14,7 @@ from .base import (
     TYPE_DESCRIPTION,
     OutputOptions,
     Representation,
+    RotationAxes,
     Run,
     shared,
 )
@@ -27,6 +28,7 @@ class AxisAngleRotation(StrictModel):
     """A turn by an angle about an axis (right-hand rule)."""
 
     type: Literal["axis_angle"] = Field(description=TYPE_DESCRIPTION, examples=["axis_angle"])
+    axes: RotationAxes = None
     axis: Annotated[Any, VECTOR] = Field(
         description="The axis, normalised on input (norm >= 1e-12), or N of them.",
         examples=[[0, 0, 1]],

@@ -12,9 +12,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any
 
-from ..schemas.base import StrictModel
+from pydantic import Field
+
+from ..schemas.axes import Axes
+from ..schemas.base import Omittable, StrictModel
 
 #: How a kernel runs: ``run(kernel, *inputs, **options)``.
 Run = Callable[..., Any]
@@ -102,11 +105,31 @@ class Representation:
             example = next(iter(example.values()))
         return isinstance(example, list)
 
+    #: The member naming the coordinate system its numbers are written in.
+    system_field: str = "axes"
+
+    def system(self, rotation: Any) -> str | None:
+        """The coordinate system a rotation object of this representation names, or None."""
+        name: str | None = getattr(rotation, self.system_field)
+        return name
+
     def __post_init__(self) -> None:
+        if self.system_field not in self.model.model_fields:
+            raise ValueError(f"{self.model.__name__} needs {self.system_field}: RotationAxes")
         tag_field = self.model.model_fields["type"]
         if tag_field.annotation.__args__ != (self.tag,):  # type: ignore[union-attr]
             raise ValueError(f"{self.model.__name__}.type must be Literal[{self.tag!r}]")
 
 
 TYPE_DESCRIPTION = "The representation: this object's tag."
+#: Every rotation object's ``axes`` (the same member in each representation's schema).
+RotationAxes = Annotated[
+    Omittable[Axes],
+    Field(
+        description="The coordinate system the numbers are written in (see Axes); without "
+        "it, that of the request's first rotation that names one. Vectors given with the "
+        "rotation are written in it too.",
+        examples=["unity"],
+    ),
+]
 DEGREES_DESCRIPTION = "Angles in degrees instead of radians (reduced exactly)."

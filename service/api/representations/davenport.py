@@ -18,7 +18,14 @@ from ...core.davenport import FROM_DAVENPORT, TO_DAVENPORT
 from ..schemas.arrays import ANY_LENGTH, ItemArray
 from ..schemas.base import ResponseModel, StrictModel, fixed_size
 from .axis_angle import VECTOR
-from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import (
+    DEGREES_DESCRIPTION,
+    TYPE_DESCRIPTION,
+    OutputOptions,
+    Representation,
+    RotationAxes,
+    Run,
+)
 from .euler import ANGLES, FLAGS_DESCRIPTION, BooleanOrBatch, lock_flags, one_angle_each
 
 AXES = ItemArray(
@@ -63,6 +70,8 @@ class DavenportRotation(StrictModel):
     """Turns about 1 to 3 given axes, each next one orthogonal to the one before it."""
 
     type: Literal["davenport"] = Field(description=TYPE_DESCRIPTION, examples=["davenport"])
+    # ``axes`` are the axes of the turns here, so the coordinate system is ``system``.
+    system: RotationAxes = None
     axes: Annotated[Any, AXES] = Field(
         description="The axes (normalised on input; consecutive ones orthogonal to 1e-7), "
         "or N sets of them (N × k × 3), one per rotation.",
@@ -157,6 +166,7 @@ def _from_quaternion(q: Any, run: Run, options: OutputOptions) -> Any:
 REPRESENTATION = Representation(
     tag="davenport",
     model=DavenportRotation,
+    system_field="system",
     to_quaternion=_to_quaternion,
     from_quaternion=_from_quaternion,
     output_model=DavenportOut,

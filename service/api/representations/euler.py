@@ -15,7 +15,14 @@ from ..schemas.arrays import ANY_LENGTH, ItemArray
 from ..schemas.base import ResponseModel, StrictModel
 from ..schemas.json_values import describe
 from .axis_angle import VECTOR
-from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import (
+    DEGREES_DESCRIPTION,
+    TYPE_DESCRIPTION,
+    OutputOptions,
+    Representation,
+    RotationAxes,
+    Run,
+)
 
 ANGLES = ItemArray("Angles", (ANY_LENGTH,), "one angle per letter", "One angle per letter.")
 #: One flag, or N of them: a named component, as every single-or-batch value is.
@@ -44,6 +51,7 @@ class EulerRotation(StrictModel):
     """A sequence of 1 to 3 turns about coordinate axes."""
 
     type: Literal["euler"] = Field(description=TYPE_DESCRIPTION, examples=["euler"])
+    axes: RotationAxes = None
     sequence: str = Field(
         description="1 to 3 letters of x, y, z (case-insensitive), no two neighbours equal.",
         examples=["zyx"],

@@ -10,13 +10,14 @@ from pydantic import Field
 from ... import core
 from ..schemas.base import StrictModel
 from .axis_angle import VECTOR
-from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import TYPE_DESCRIPTION, OutputOptions, Representation, RotationAxes, Run
 
 
 class GibbsRotation(StrictModel):
     """A Gibbs vector (classical Rodrigues parameters): axis × tan(angle/2)."""
 
     type: Literal["gibbs"] = Field(description=TYPE_DESCRIPTION, examples=["gibbs"])
+    axes: RotationAxes = None
     gibbs: Annotated[Any, VECTOR] = Field(
         description="[g1, g2, g3] = axis × tan(angle/2), or N of them.", examples=[[0, 0, 1]]
     )

@@ -9,7 +9,7 @@ from pydantic import Field
 from ... import core
 from ..schemas.arrays import ItemArray
 from ..schemas.base import StrictModel
-from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import TYPE_DESCRIPTION, OutputOptions, Representation, RotationAxes, Run
 
 MATRIX = ItemArray(
     "Matrix",
@@ -24,6 +24,7 @@ class MatrixRotation(StrictModel):
     """A rotation matrix, given by rows."""
 
     type: Literal["matrix"] = Field(description=TYPE_DESCRIPTION, examples=["matrix"])
+    axes: RotationAxes = None
     matrix: Annotated[Any, MATRIX] = Field(
         description="[[r11, r12, r13], [r21, r22, r23], [r31, r32, r33]] (rows), or N of them. "
         "Active, or the frame transformation with convention passive.",

@@ -9,7 +9,7 @@ from pydantic import Field
 from ... import core
 from ..schemas.base import StrictModel
 from .axis_angle import VECTOR
-from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import TYPE_DESCRIPTION, OutputOptions, Representation, RotationAxes, Run
 
 #: A quarter turn about z: tan(π/8) along z.
 QUARTER_MRP = 0.41421356237309503
@@ -19,6 +19,7 @@ class MrpRotation(StrictModel):
     """Modified Rodrigues parameters: axis × tan(angle/4), either set."""
 
     type: Literal["mrp"] = Field(description=TYPE_DESCRIPTION, examples=["mrp"])
+    axes: RotationAxes = None
     mrp: Annotated[Any, VECTOR] = Field(
         description="[p1, p2, p3] = axis × tan(angle/4) (the short set or its shadow "
         "−p/|p|²: the same rotation), or N of them.",

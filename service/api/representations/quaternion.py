@@ -11,7 +11,7 @@ from typing_extensions import TypeAliasType
 from ... import core
 from ..schemas.arrays import ItemArray
 from ..schemas.base import Omittable, ResponseModel, StrictModel
-from .base import TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import TYPE_DESCRIPTION, OutputOptions, Representation, RotationAxes, Run
 
 QUATERNION = ItemArray(
     "Quaternion",
@@ -102,6 +102,7 @@ class QuaternionRotation(OneOrder):
     """A rotation as a quaternion, normalised on input (norm >= 1e-12)."""
 
     type: Literal["quaternion"] = Field(description=TYPE_DESCRIPTION, examples=["quaternion"])
+    axes: RotationAxes = None
     wxyz: Omittable[Annotated[Any, QUATERNION]] = Field(
         None,
         description="[w, x, y, z] (scalar first), or N of them. Exactly one of wxyz, xyzw.",
@@ -119,7 +120,7 @@ class QuaternionRotation(OneOrder):
         json_schema_extra={
             "examples": [{"type": "quaternion", "wxyz": [1, 0, 0, 0]}],
             "minProperties": 2,
-            "maxProperties": 3,
+            "maxProperties": 4,
         }
     )
 

@@ -9,7 +9,14 @@ from pydantic import Field
 from ... import core
 from ..schemas.base import StrictModel
 from .axis_angle import QUARTER, VECTOR, axis_angle_and_vector
-from .base import DEGREES_DESCRIPTION, TYPE_DESCRIPTION, OutputOptions, Representation, Run
+from .base import (
+    DEGREES_DESCRIPTION,
+    TYPE_DESCRIPTION,
+    OutputOptions,
+    Representation,
+    RotationAxes,
+    Run,
+)
 
 
 class RotationVectorRotation(StrictModel):
@@ -18,6 +25,7 @@ class RotationVectorRotation(StrictModel):
     type: Literal["rotation_vector"] = Field(
         description=TYPE_DESCRIPTION, examples=["rotation_vector"]
     )
+    axes: RotationAxes = None
     vector: Annotated[Any, VECTOR] = Field(
         description="[x, y, z], or N of them.", examples=[[0, 0, QUARTER]]
     )

@@ -12,7 +12,7 @@ from typing_extensions import TypeAliasType
 from ..representations import RotationResult
 from ..representations.axis_angle import NUMBER, VECTOR
 from .base import Omittable, ResponseModel, StrictModel
-from .rotations import ConventionField, OutputField, RotationField
+from .rotations import ANSWER_AXES, AxesOutputField, ConventionField, OutputField, RotationField
 
 FRAME_DESCRIPTION = (
     "fixed (default): rates about the fixed axes, ω = R ω_body; body: about the body's own."
@@ -110,6 +110,7 @@ class AngularVelocityRequest(StrictModel):
     times: TimesField
     frame: FrameField = "fixed"
     degrees: bool = Field(False, description="Answer degrees per second.", examples=[False])
+    output: AxesOutputField
     convention: ConventionField = "active"
 
     model_config = ConfigDict(
@@ -125,6 +126,7 @@ class AngularVelocityResponse(ResponseModel):
         "vector of q_(k+1) q_k* (fixed) or q_k* q_(k+1) (body), over Δt.",
         examples=[[[0, 0, 1.5707963267948966], [0, 0, 1.5707963267948966]]],
     )
+    axes: Omittable[str] = ANSWER_AXES
 
 
 class IntegrateRequest(StrictModel):
@@ -132,7 +134,8 @@ class IntegrateRequest(StrictModel):
 
     initial: RotationField
     angular_velocity: Annotated[Any, VECTOR] = Field(
-        description="M rates (M × 3; one rate is M = 1), rad/s or degrees/s.",
+        description="M rates (M × 3; one rate is M = 1), rad/s or degrees/s, written in the "
+        "initial rotation's axes.",
         examples=[[[0, 0, 90], [90, 0, 0]]],
     )
     dt: Annotated[Any, NUMBER] = Field(

@@ -19,6 +19,7 @@ from ..representations.axis_angle import VECTOR
 from ..representations.davenport import DavenportOutputSpec
 from ..representations.euler import OUTPUT_SEQUENCE_PATTERN
 from ..representations.quaternion import QuaternionAlgebra
+from .axes import Axes
 from .base import OUTLINED_LIST, Omittable, ResponseModel, StrictModel
 
 # Enumerations used by several models are named type aliases: the spec then holds
@@ -80,6 +81,13 @@ class EulerOutputSpec(StrictModel):
         return core.parse_sequence(sequence, for_output=True)
 
 
+OUTPUT_AXES_DESCRIPTION = (
+    "The coordinate system the answer is written in (see Axes): the inputs' numbers are "
+    "changed into it, exactly (a signed permutation). Default: the system the inputs are "
+    "written in (the first a rotation names)."
+)
+
+
 class OutputSpec(StrictModel):
     """Which representations the result carries, and how."""
 
@@ -123,6 +131,23 @@ class OutputSpec(StrictModel):
         "and the length of rotation_vector.",
         examples=[True],
     )
+    axes: Omittable[Axes] = Field(None, description=OUTPUT_AXES_DESCRIPTION, examples=["ros"])
+
+
+class AxesOutput(StrictModel):
+    """The coordinate system of an answer of vectors."""
+
+    axes: Omittable[Axes] = Field(None, description=OUTPUT_AXES_DESCRIPTION, examples=["ros"])
+
+
+AxesOutputField = Annotated[
+    AxesOutput,
+    Field(
+        default_factory=AxesOutput,
+        description="The system the answer is written in; optional.",
+        examples=[{"axes": "opengl"}],
+    ),
+]
 
 
 OutputField = Annotated[
@@ -215,8 +240,10 @@ class ApplyRequest(StrictModel):
 
     rotation: RotationField
     vectors: Annotated[Any, VECTOR] = Field(
-        description="[x, y, z], or N of them.", examples=[[[1, 0, 0], [0, 1, 0]]]
+        description="[x, y, z], or N of them, written in the rotation's axes.",
+        examples=[[[1, 0, 0], [0, 1, 0]]],
     )
+    output: AxesOutputField
     convention: ConventionField = "active"
 
     model_config = ConfigDict(
@@ -225,6 +252,13 @@ class ApplyRequest(StrictModel):
 
 
 HALF = 0.7071067811865476
+#: An answer's ``axes``.
+ANSWER_AXES = Field(
+    None,
+    description="The system the answer is written in (as Axes names it), when the request "
+    "names one.",
+    examples=["opengl"],
+)
 
 
 class RotationResponse(ResponseModel):
@@ -242,3 +276,4 @@ class ApplyResponse(ResponseModel):
     vectors: Annotated[Any, VECTOR] = Field(
         description="The rotated vectors.", examples=[[[0, 1, 0], [-1, 0, 0]]]
     )
+    axes: Omittable[str] = ANSWER_AXES

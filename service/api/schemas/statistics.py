@@ -10,6 +10,7 @@ from pydantic.config import JsonDict
 
 from ..representations import RotationResult
 from ..representations.axis_angle import NUMBER, VECTOR
+from .axes import Axes
 from .base import Omittable, ResponseModel, StrictModel, fixed_size
 from .rotations import ConventionField, OutputField, RotationField
 
@@ -97,6 +98,11 @@ class AlignRequest(StrictModel):
         description="N vectors, paired with target's.", examples=[[[1, 0, 0], [0, 1, 0]]]
     )
     weights: Omittable[WeightsField] = Field(None)
+    axes: Omittable[Axes] = Field(
+        None,
+        description="The coordinate system target and source are written in (see Axes).",
+        examples=["opencv"],
+    )
     primary: Omittable[Annotated[int, Field(ge=0)]] = Field(
         None,
         description="The index of a pair matched exactly in direction; the others are fitted "
