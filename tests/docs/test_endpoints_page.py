@@ -249,7 +249,8 @@ def answers_npy(path: str) -> bool:
     representation asked for where it has an output, sent with Accept: application/x-npy."""
     body = spec_operation("POST", path)["requestBody"]["content"]["application/json"]["schema"]
     request = dict(resolved(body)["examples"][0])
-    if "output" in resolved(body)["properties"]:
+    output = resolved(body)["properties"].get("output")
+    if output is not None and "include" in resolved(output)["properties"]:
         request["output"] = {"include": ["quaternion"]}
     response = client().post(path, json=request, headers={"Accept": NPY})
     assert response.status_code in (200, 406), (path, response.text)
@@ -302,9 +303,10 @@ def test_a_get_operation_names_its_answer(path: str) -> None:
 def test_every_rotation_type_has_a_row() -> None:
     union = spec()["components"]["schemas"]["Rotation"]["discriminator"]["mapping"]
     assert sorted(rows_by_field(TYPES_TABLE)) == sorted(union)
-    # The answer's rotation: a member per type, and degrees (said in the section's text).
-    assert set(RotationResult.model_fields) == {*union, "degrees"}
+    # The answer's rotation: a member per type, degrees and axes (said in the section's text).
+    assert set(RotationResult.model_fields) == {*union, "degrees", "axes"}
     assert "and `degrees`" in section()
+    assert "says the one it is written in, as\n`axes`" in section()
 
 
 @pytest.mark.parametrize("representation", REGISTRY, ids=lambda rep: rep.tag)
