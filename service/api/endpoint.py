@@ -98,6 +98,10 @@ class Operation:
     binary: Binary | None = None
     #: True for the binary form of another operation (:meth:`binary_form`).
     binary_only: bool = False
+    #: Its answer's coordinate systems are its input's swapped (an inverse).
+    axes_swap: bool = False
+    #: It takes rotations written in one system each, no target/source pair (compose).
+    axes_of_one_system: bool = False
 
     @property
     def name(self) -> str:
@@ -212,7 +216,10 @@ async def _answer(
             else:
                 parsed = parse(operation.request, data, limits.max_batch)
             del data
-            batches = Batches(limits.max_batch, request_axes(parsed))
+            axes = request_axes(
+                parsed, swap=operation.axes_swap, one_system=operation.axes_of_one_system
+            )
+            batches = Batches(limits.max_batch, axes)
             content = operation.run(parsed, batches)
             del parsed
             if batches.size is not None:

@@ -24,6 +24,8 @@ import numpy as np
 
 from .arrays import FloatArray
 from .errors import InvalidValueError
+from .matrix import precise_from_matrix
+from .unit import precise_multiply
 
 #: The unit vector of each direction in the family's right-handed reference system
 #: (FLU for a body, ENU for the world).
@@ -192,6 +194,15 @@ class ChangeOfBasis:
         return change_of_basis(self.target, self.source)
 
 
+def rotation_change(given: RotationAxes, wanted: RotationAxes) -> RotationChange:
+    """The change from rotations written in ``given`` to rotations written in ``wanted``;
+    :class:`InvalidValueError` where a target or a source would change between a
+    body's system and the world's."""
+    return RotationChange(
+        change_of_basis(given.target, wanted.target), change_of_basis(given.source, wanted.source)
+    )
+
+
 def change_of_basis(source: AxisSystem | str, target: AxisSystem | str) -> ChangeOfBasis:
     """The change of basis from ``source`` to ``target`` (systems or their spellings);
     :class:`InvalidValueError` between a body's system and the world's."""
@@ -200,9 +211,87 @@ def change_of_basis(source: AxisSystem | str, target: AxisSystem | str) -> Chang
     if a.family != b.family:
         raise InvalidValueError(
             f"{a.describe()} is a {a.family}'s system and {b.describe()} a {b.family}'s: "
-            "no change of basis relates them (that takes the body's pose in the world)"
+            "no change of basis relates them (a body's attitude in the world names both "
+            "systems, world/body: ned/frd, enu/flu)"
         )
     p = np.array(b.rows) @ np.array(a.rows).T  # v_B = S_B S_Aᵀ v_A
     order = tuple(int(np.flatnonzero(row)[0]) for row in p)
     signs = tuple(int(row[j]) for row, j in zip(p, order, strict=True))
     return ChangeOfBasis(a, b, order, signs)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class RotationAxes:
+    """The systems a rotation's numbers are written in: its matrix takes coordinates in
+    ``source`` to coordinates in ``target`` (x_target = R x_source). Most rotations have
+    one system for both; a body's attitude in the world has two, spelled world/body
+    (``ned/frd``: PX4's; ``enu/flu``: ROS's)."""
+
+    target: AxisSystem
+    source: AxisSystem
+
+    @property
+    def name(self) -> str:
+        if self.target == self.source:
+            return self.target.name
+        return f"{self.target.name}/{self.source.name}"
+
+    def inverse(self) -> RotationAxes:
+        """The systems of the inverse rotation: source and target swapped."""
+        return RotationAxes(self.source, self.target)
+
+
+def rotation_axes(spelling: str) -> RotationAxes:
+    """The systems ``spelling`` names: one system (``"unity"``, ``"RDF"``) or two,
+    ``"target/source"`` (``"ned/frd"``); :class:`InvalidValueError` for two systems of
+    different handedness (no rotation matrix maps coordinates between them)."""
+    parts = spelling.split("/")
+    if len(parts) > 2:
+        raise InvalidValueError(f"axes {spelling!r}: one system, or two as target/source")
+    target = axis_system(parts[0])
+    source = axis_system(parts[-1])
+    if target.right_handed != source.right_handed:
+        raise InvalidValueError(
+            f"axes {spelling!r}: {target.describe()} and {source.describe()} differ in "
+            "handedness, so the matrix between their coordinates is a reflection, no rotation"
+        )
+    return RotationAxes(target, source)
+
+
+@dataclass(frozen=True)
+class RotationChange:
+    """A rotation written in one :class:`RotationAxes` to the same one written in
+    another: R' = P_t R P_sᵀ, P_t and P_s the changes of basis of the targets and of
+    the sources. With P_t = P_s (one system to another) a signed permutation of the
+    quaternion, exact; otherwise R' = (P_t P_sᵀ)(P_s R P_sᵀ), the second factor that
+    permutation and the first a rotation by multiples of quarter turns, whose
+    quaternion (components 0, ±1/2, ±√½, ±1) multiplies in double-double: the answer
+    is rounded once."""
+
+    target: ChangeOfBasis
+    source: ChangeOfBasis
+
+    @property
+    def is_identity(self) -> bool:
+        return self.target.is_identity and self.source.is_identity
+
+    @property
+    def _correction(self) -> FloatArray | None:
+        """The precise quaternion ``(4, 2)`` of P_t P_sᵀ, or None where it is I."""
+        if self.target.order == self.source.order and self.target.signs == self.source.signs:
+            return None
+        c = self.target.matrix @ self.source.matrix.T
+        found: FloatArray = precise_from_matrix(c)
+        return found
+
+    def precise(self, q: Any) -> Any:
+        """Precise unit quaternion(s): 4 (high, low) pairs, or an array ``(..., 4, 2)``."""
+        single = isinstance(q, tuple)
+        moved = self.source.quaternion_one(q) if single else self.source.quaternions(q)
+        correction = self._correction
+        if correction is None:
+            return moved
+        if single:
+            pairs = tuple(tuple(float(x) for x in part) for part in correction)
+            return precise_multiply.one(pairs, moved)
+        return precise_multiply(correction, moved)

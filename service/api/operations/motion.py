@@ -129,13 +129,19 @@ def interpolate(request: ms.InterpolateRequest, batches: Batches) -> dict[str, A
     return answer
 
 
+def _frame_side(frame: str) -> str:
+    """The side of a rotation's systems its rates are written in: the fixed frame's is
+    its target (the world of an attitude), the body's its source."""
+    return "target" if frame == "fixed" else "source"
+
+
 def angular_velocity(request: ms.AngularVelocityRequest, batches: Batches) -> dict[str, Any]:
     passive = request.convention == "passive"
     q = _samples(request.rotation, ("rotation",), passive, batches)
     times = _times(request.times, len(q), ("times",))
     rates = motion.angular_velocity(q, times, frame=request.frame)
     answer = {"angular_velocity": _rates_out(rates, request.degrees, False, ("times",))}
-    return batches.axes.answered(answer)
+    return batches.axes.answered(answer, _frame_side(request.frame))
 
 
 def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
@@ -146,7 +152,8 @@ def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
     given = np.atleast_2d(np.asarray(request.angular_velocity, dtype=np.float64))
     batches.check_length(("angular_velocity",), len(given))
     # Rates are axial vectors, written in the initial rotation's axes.
-    rates = batches.axes.vectors(given, system_of(request.initial), axial=True)
+    side = _frame_side(request.frame)
+    rates = batches.axes.vectors(given, system_of(request.initial), side=side, axial=True)
     dt = np.asarray(request.dt, dtype=np.float64)
     if isinstance(request.dt, np.ndarray) and len(dt) != len(rates):
         raise invalid(("dt",), f"expected one step or {len(rates)}, one per rate, got {len(dt)}")

@@ -64,8 +64,10 @@ def apply(request: rs.ApplyRequest, batches: Batches) -> dict[str, Any]:
     passive = request.convention == "passive"
     q = _rotation(request, batches)
     batches.record(("vectors",), request.vectors)
-    # The vectors are written in the rotation's axes; both change into the answer's.
-    vectors = batches.axes.vectors(request.vectors, system_of(request.rotation))
+    # Active: the vectors are written in the rotation's source system, and answered in its
+    # target (its only one, most often); passive, the other way round.
+    given, answered = ("target", "source") if passive else ("source", "target")
+    vectors = batches.axes.vectors(request.vectors, system_of(request.rotation), side=given)
     try:
         if isinstance(q, tuple) and isinstance(vectors, tuple):
             rotated: Any = core.apply_one(q, vectors, passive=passive)
@@ -76,8 +78,8 @@ def apply(request: rs.ApplyRequest, batches: Batches) -> dict[str, Any]:
         raise problem_from_core(error.within("vectors")) from None
     if isinstance(rotated, np.ndarray):
         # -0.0 is written 0.0 by the JSON writer, in place
-        return batches.axes.answered({"vectors": rotated})
-    return batches.axes.answered({"vectors": [value + 0.0 for value in rotated]})
+        return batches.axes.answered({"vectors": rotated}, answered)
+    return batches.axes.answered({"vectors": [value + 0.0 for value in rotated]}, answered)
 
 
 def rotation_body(header: Any) -> Path:
@@ -145,6 +147,7 @@ OPERATIONS = (
         request=rs.ComposeRequest,
         response=rs.RotationResponse,
         run=compose,
+        axes_of_one_system=True,
     ),
     Operation(
         path=f"{PREFIX}/inverse",
@@ -153,6 +156,7 @@ OPERATIONS = (
         request=rs.InverseRequest,
         response=rs.RotationResponse,
         run=inverse,
+        axes_swap=True,
         binary=CONVERSIONS,
     ),
     Operation(

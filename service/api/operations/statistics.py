@@ -81,8 +81,14 @@ def _pairs(request: ss.AlignRequest, batches: Batches) -> tuple[Any, Any, bool]:
         raise invalid(("target",), "needs at least one pair of vectors")
     for name, values in (("target", target), ("source", source)):
         require_finite(values, (name,), "must be finite numbers")
+    # With two systems (an attitude, target/source), the target vectors are written in
+    # the first, the source vectors in the second.
     axes = batches.axes
-    return axes.vectors(target, request.axes), axes.vectors(source, request.axes), batched
+    return (
+        axes.vectors(target, request.axes, side="target"),
+        axes.vectors(source, request.axes, side="source"),
+        batched,
+    )
 
 
 def align(request: ss.AlignRequest, batches: Batches) -> dict[str, Any]:
