@@ -341,8 +341,13 @@ def _sorted(items: list[Any], arrays: frozenset[str]) -> list[tuple[Kind, list[i
                     elif kinds <= {int, float}:
                         column = [0] * len(column)  # numbers (the angles of axis-angle)
                     else:
-                        column = [len(v) if type(v) is list else -1 for v in column]
-                    kinds = {int}
+                        # A string under an array's name is another model's option (a
+                        # rotation's axes beside Davenport's): sorted by its value.
+                        column = [
+                            len(v) if type(v) is list else v if type(v) is str else -1
+                            for v in column
+                        ]
+                    kinds = set(map(type, column))
                 elif not kinds <= {str, bool, int, float}:
                     return None  # a list or an object where an option belongs
                 # By type and value: true is 1 to Python, and the model tells them apart.

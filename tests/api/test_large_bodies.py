@@ -252,6 +252,30 @@ def test_uniform_rotation_lists_compose_as_the_models_items(
     same_outcome(rs.ComposeRequest, orjson.dumps({"rotations": rotations}))
 
 
+@given(
+    st.lists(
+        st.tuples(st.sampled_from(["ros", "unity", "RDF", None]), st.booleans(), st.booleans()),
+        min_size=1,
+        max_size=30,
+    )
+)
+def test_rotations_in_systems_are_kinds_of_their_own(items: list[tuple[Any, bool, bool]]) -> None:
+    """``axes`` is a rotation's option and Davenport's array: a list mixing them (in either
+    key order) is read item by item as the model reads it."""
+    rotations = []
+    for system, davenport, system_first in items:
+        rotation: dict[str, Any] = (
+            {"type": "davenport", "axes": [[0, 0, 1]], "angles": [0.5], "intrinsic": True}
+            if davenport
+            else {"type": "quaternion", "wxyz": [1, 0, 0, 0]}
+        )
+        if system is not None:
+            named = {"system" if davenport else "axes": system}
+            rotation = {**named, **rotation} if system_first else {**rotation, **named}
+        rotations.append(rotation)
+    same_outcome(rs.ComposeRequest, orjson.dumps({"rotations": rotations}))
+
+
 @pytest.mark.parametrize(
     "body",
     [
