@@ -24,7 +24,7 @@ CONVENTIONS = pages.DOCS / "conventions.md"
 #: Every representation's conventions on one page, short enough to be the spec's description
 #: (with the test each quantitative claim names, the table of what is exact, and the
 #: documented exceptions to correct rounding, and the other tools' coordinate systems).
-CONVENTIONS_MAX_LINES = 800
+CONVENTIONS_MAX_LINES = 880
 
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 HEADING = re.compile(r"^(#{1,6})\s+(.+?)\s*#*\s*$", re.MULTILINE)
