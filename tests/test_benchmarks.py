@@ -128,3 +128,14 @@ def test_the_operation_benchmarks_run(command: list[str]) -> None:
     )
     assert done.returncode == 0, done.stdout + done.stderr
     assert len(re.findall(r" m?s / ", done.stdout)) >= 5, done.stdout
+
+
+def test_the_axes_benchmark_checks_its_answers_and_exits_zero() -> None:
+    done = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "axes.py"), "--smoke"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "npy convert of 1000, opencv → opengl vs no axes" in done.stdout

@@ -136,9 +136,9 @@ class ChangeOfBasis:
 
     def vectors(self, v: Any) -> FloatArray:
         """P v for vectors ``(..., 3)``: exact."""
-        v = np.asarray(v, dtype=np.float64)
-        signs = np.array(self.signs, dtype=np.float64)
-        result: FloatArray = v[..., list(self.order)] * signs
+        # np.take keeps the result C-contiguous (an index array there would not).
+        result: FloatArray = np.take(np.asarray(v, dtype=np.float64), self.order, axis=-1)
+        result *= np.array(self.signs, dtype=np.float64)
         return result
 
     def quaternions(self, q: Any) -> FloatArray:
@@ -148,7 +148,9 @@ class ChangeOfBasis:
         order = [0, *(1 + j for j in self.order)]
         signs = np.array([1, *(self.determinant * s for s in self.signs)], dtype=np.float64)
         precise = q.ndim >= 2 and q.shape[-2:] == (4, 2)
-        result: FloatArray = q[..., order, :] * signs[:, None] if precise else q[..., order] * signs
+        # np.take keeps the result C-contiguous (an index array there would not).
+        result: FloatArray = np.take(q, order, axis=-2 if precise else -1)
+        result *= signs[:, None] if precise else signs
         return result
 
     def vector_one(self, v: tuple[float, ...]) -> tuple[float, ...]:
