@@ -73,10 +73,14 @@ class AxisSystem:
     def right_handed(self) -> bool:
         return round(float(np.linalg.det(np.array(self.rows)))) == 1
 
+    @property
+    def words(self) -> tuple[str, str, str]:
+        """The direction of +x, +y and +z, as words: ``("right", "up", "forward")``."""
+        first, second, third = (_WORDS[letter] for letter in self.letters)
+        return first, second, third
+
     def describe(self) -> str:
-        words = ", ".join(
-            f"{axis} {_WORDS[letter]}" for axis, letter in zip("xyz", self.letters, strict=True)
-        )
+        words = ", ".join(f"{axis} {word}" for axis, word in zip("xyz", self.words, strict=True))
         hand = "right-handed" if self.right_handed else "left-handed"
         return f"{self.name} ({words}; {hand})"
 

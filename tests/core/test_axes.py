@@ -73,6 +73,14 @@ def test_named_systems(name: str, letters: str, right_handed: bool) -> None:
     assert (system.letters, system.right_handed) == (letters, right_handed)
 
 
+def test_each_axis_has_its_words() -> None:
+    assert axes.axis_system("unity").words == ("right", "up", "forward")
+    assert axes.axis_system("WSD").words == ("west", "south", "down")
+    assert axes.axis_system("opencv").describe() == (
+        "opencv (x right, y down, z forward; right-handed)"
+    )
+
+
 @pytest.mark.parametrize(
     ("spelling", "reason"),
     [
