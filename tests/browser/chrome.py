@@ -69,6 +69,16 @@ class Browser:
         outside = [r["url"] for r in requests if not r["url"].startswith(f"{self.origin}/")]
         assert outside == [], f"requests left the origin {self.origin}: {outside}"
 
+    def script_errors(self) -> list[str]:
+        """The page's JavaScript errors since the last call (an answer's HTTP status, which
+        Chromium logs too, is none)."""
+        entries = self.driver.get_log("browser")
+        return [
+            entry["message"]
+            for entry in entries
+            if entry["level"] == "SEVERE" and entry.get("source") != "network"
+        ]
+
     # --- driving it ---------------------------------------------------------------------
     def viewport(self, width: int, height: int, mobile: bool = False) -> None:
         """The page's viewport, exactly (a phone's, with ``mobile``)."""
@@ -202,7 +212,7 @@ def chromium(origin: str, window: tuple[int, int] = WINDOW) -> Iterator[Browser]
         options.binary_location = str(binary)
         for flag in [*FLAGS, f"--user-data-dir={profile}"]:
             options.add_argument(flag)
-        options.set_capability("goog:loggingPrefs", {"performance": "ALL"})
+        options.set_capability("goog:loggingPrefs", {"performance": "ALL", "browser": "ALL"})
         # Both paths given: Selenium Manager is never asked for a driver or a browser.
         service = Service(executable_path=str(driver_path))
         driver = webdriver.Chrome(service=service, options=options)

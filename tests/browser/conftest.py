@@ -1,5 +1,5 @@
 """One live server and one headless Chromium per test module; after every test, no
-request the page made may have left the server's origin."""
+request the page made may have left the server's origin, and its script raised no error."""
 
 from __future__ import annotations
 
@@ -27,3 +27,4 @@ def browser(server_url: str) -> Iterator[Browser]:
 def only_the_origin(browser: Browser) -> Iterator[None]:
     yield
     browser.assert_only_origin()
+    assert browser.script_errors() == [], "the page's script failed"
