@@ -465,3 +465,112 @@ def test_a_jpl_quaternion_is_the_rotation_of_the_same_four_numbers(
         frames.append(body_axes(browser))
     assert frames[0] == frames[1]
     assert close(frames[0], [[0, 1, 0], [-1, 0, 0], [0, 0, 1]])  # a quarter turn about z
+
+
+def axis_labels(browser: Browser) -> list[str]:
+    return list(
+        json.loads(browser.js("return document.getElementById('scene').dataset.axisLabels"))
+    )
+
+
+def test_a_unity_quaternion_answered_in_ros_axes(server_url: str, browser: Browser) -> None:
+    browser.open("#type=quaternion&quaternion=0.9, 0.1, 0.2, 0.3")
+    assert axis_labels(browser) == ["x", "y", "z"]
+    assert "axes" not in browser.sent()["rotation"] and "axes" not in browser.sent()["output"]
+    assert browser.element("#out-system").get_attribute("disabled") is not None
+    label = browser.js(
+        "return document.querySelector('#in-system option[value=\"unity\"]').textContent"
+    )
+    assert label == "Unity — x right, y up, z forward (left-handed)"
+
+    browser.change(lambda: browser.choose("in-system", "unity"))
+    assert browser.sent()["rotation"]["axes"] == "unity"
+    assert "axes" not in browser.sent()["output"], "the answer's system: the input's"
+    assert axis_labels(browser) == ["x right", "y up", "z forward"]
+    assert answered(browser, server_url)["axes"] == "unity"
+
+    browser.change(lambda: browser.choose("out-system", "ros"))
+    sent = browser.sent()
+    assert sent["rotation"] == {"type": "quaternion", "wxyz": [0.9, 0.1, 0.2, 0.3], "axes": "unity"}
+    assert sent["output"]["axes"] == "ros"
+    # The API's own answer to the same question, asked by hand.
+    own = convert(
+        server_url,
+        {"rotation": sent["rotation"], "output": {"axes": "ros", "include": KINDS}},
+    ).json()["rotation"]
+    result = answered(browser, server_url)
+    assert result["axes"] == own["axes"] == "ros"
+    assert result["quaternion"] == own["quaternion"]
+    assert_shows(browser, result)
+    assert axis_labels(browser) == ["x forward", "y left", "z up"]
+    assert "x forward along" in browser.element("#scene").get_attribute("aria-label")
+    assert browser.element("#answer-system").text.startswith("Written in ROS — x forward")
+    columns = [list(column) for column in zip(*result["matrix"], strict=True)]
+    assert body_axes(browser) == columns
+
+    # The state is in the link.
+    link = browser.driver.current_url
+    fragment = parse_qs(urlsplit(link).fragment)
+    assert fragment["system"] == ["unity"] and fragment["out_system"] == ["ros"]
+    browser.open(link[len(server_url) :])
+    assert browser.sent() == sent
+    assert axis_labels(browser) == ["x forward", "y left", "z up"]
+
+    # Switching the input's type keeps the rotation: it is loaded in the answer's system.
+    browser.change(lambda: browser.choose("in-type", "euler"))
+    assert browser.sent()["rotation"]["axes"] == "ros"
+    again = answered(browser, server_url)["quaternion"]["wxyz"]
+    assert max(abs(a - b) for a, b in zip(again, own["quaternion"]["wxyz"], strict=True)) <= 1e-15
+
+    # None again: nothing is sent, and the answer's selector follows.
+    browser.change(lambda: browser.choose("in-system", ""))
+    assert "axes" not in browser.sent()["rotation"] and "axes" not in browser.sent()["output"]
+    assert browser.js("return document.getElementById('out-system').value") == ""
+    assert axis_labels(browser) == ["x", "y", "z"]
+
+
+def test_a_system_spelled_in_letters_and_a_davenport_system(
+    server_url: str, browser: Browser
+) -> None:
+    browser.open("#type=quaternion&quaternion=1, 0, 0, 0")
+    assert not browser.element("#in-system-letters").is_displayed()
+    browser.change(lambda: browser.choose("in-system", "letters"))
+    assert browser.error("system") == "type three letters here, such as RDF"
+    browser.change(lambda: browser.type_into("in-system-letters", "RDF"))
+    assert browser.sent()["rotation"]["axes"] == "RDF"
+    assert axis_labels(browser) == ["x right", "y down", "z forward"]
+    browser.change(lambda: browser.choose("out-system", "opengl"))
+    assert answered(browser, server_url)["axes"] == "opengl"
+    assert axis_labels(browser) == ["x right", "y up", "z back"]
+    browser.change(lambda: browser.type_into("in-system-letters", "RDX"))
+    (error,) = convert(server_url, browser.sent()).json()["errors"]
+    assert error["pointer"] == "/rotation/axes"
+    assert browser.error("system") == error["detail"]
+    assert browser.element("#in-system-letters").get_attribute("aria-invalid") == "true"
+
+    # A Davenport rotation's axes are its turns': its system is sent as system.
+    browser.open("#type=davenport&d_angles=10, 20, 30&system=ned&out_system=enu")
+    rotation = browser.sent()["rotation"]
+    assert rotation["system"] == "ned" and rotation["axes"] == [[0, 0, 1], [0, 1, 0], [1, 0, 0]]
+    result = answered(browser, server_url)
+    assert result["axes"] == "enu"
+    assert_shows(browser, result)
+    assert axis_labels(browser) == ["x east", "y north", "z up"]
+
+
+def test_a_body_answered_in_the_worlds_axes_shows_the_422(
+    server_url: str, browser: Browser
+) -> None:
+    browser.open("#type=quaternion&quaternion=0.9, 0.1, 0.2, 0.3&system=ros")
+    browser.change(lambda: browser.choose("out-system", "ned"))
+    answer = convert(server_url, browser.sent())
+    assert answer.status_code == 422
+    (error,) = answer.json()["errors"]
+    assert error["pointer"] == "/output/axes" and "no change of basis" in error["detail"]
+    assert browser.error("out-system") == error["detail"]
+    assert browser.element("#out-system").get_attribute("aria-invalid") == "true"
+    assert browser.js("return document.body.dataset.state") == "error"
+    assert browser.error("general") == ""
+    browser.change(lambda: browser.choose("out-system", "frd"))
+    assert browser.error("out-system") == ""
+    assert axis_labels(browser) == ["x forward", "y right", "z down"]

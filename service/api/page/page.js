@@ -5,8 +5,10 @@
 // Number-to-String is the shortest decimal that reads back as the same
 // float64), the 3D view draws the body frame the rotation takes the reference
 // frame to, and the address's fragment records the form, so that a link
-// reproduces the conversion. The convention finder posts the pasted numbers
-// and the input's rotation to POST /v1/conventions/identify.
+// reproduces the conversion. The coordinate-system selectors send the
+// rotation's axes (a Davenport rotation's system) and output.axes; the 3D view
+// labels the axes with the words of the answer's system. The convention finder
+// posts the pasted numbers and the input's rotation to POST /v1/conventions/identify.
 (() => {
   "use strict";
 
@@ -150,6 +152,77 @@
     },
   };
 
+  // --- coordinate systems -------------------------------------------------------------
+  // The selectors' options are the service's named systems (written into the page by
+  // the server, each with its letters); "letters" is a system spelled by hand. LETTERS:
+  // each letter's word and direction in its family's reference system (FLU or ENU).
+  const OWN = "letters";
+  const LETTERS = JSON.parse($("systems").dataset.letters);
+
+  /** The field a rotation names its system in: a Davenport rotation's axes are its turns'. */
+  const systemKey = (type) => (type === "davenport" ? "system" : "axes");
+
+  /** What a selector ("system" or "out-system") sends: null for none, or a spelling. */
+  function chosenSystem(field, complain) {
+    const select = systemSelect(field);
+    if (select.disabled || select.value === "") return null;
+    if (select.value !== OWN) return select.value;
+    const letters = $(`${select.id}-letters`).value.trim();
+    if (letters === "") complain(field, "type three letters here, such as RDF");
+    return letters;
+  }
+
+  const systemSelect = (field) => $(field === "system" ? "in-system" : "out-system");
+
+  /** The control a selector's error marks: its letters when spelled by hand. */
+  function systemControl(field) {
+    const select = systemSelect(field);
+    return select.value === OWN ? $(`${select.id}-letters`) : select;
+  }
+
+  /** Show the letters where they are chosen; the answer's system takes the input's. */
+  function showSystems() {
+    for (const select of [$("in-system"), $("out-system")]) {
+      if (select.selectedIndex < 0) select.selectedIndex = 0; // an unknown name in a link
+    }
+    const none = $("in-system").value === "";
+    if (none) $("out-system").value = "";
+    $("out-system").disabled = none;
+    for (const select of [$("in-system"), $("out-system")]) {
+      $(`${select.id}-own`).hidden = select.value !== OWN;
+    }
+  }
+
+  const namedOption = (name) => $("in-system").querySelector(
+    `option[value="${CSS.escape(name.toLowerCase())}"][data-letters]`);
+
+  /** A system's x, y and z, each its word and direction, from its name or letters (null:
+   * none the page knows; the service says why). */
+  function systemAxes(name) {
+    const option = namedOption(name);
+    const letters = (option ? option.dataset.letters : name.toUpperCase()).split("");
+    const axes = letters.map((letter) => LETTERS[letter]);
+    return axes.length === 3 && axes.every(Boolean) ? axes.map(([word, vector]) => ({ word, vector })) : null;
+  }
+
+  /** How the answer's system reads: its option's label, or its letters' words. */
+  function systemText(name) {
+    const option = namedOption(name);
+    if (option) return option.textContent;
+    const axes = systemAxes(name);
+    return axes ? `${name} — ${axes.map((axis, i) => `${"xyz"[i]} ${axis.word}`).join(", ")}` : name;
+  }
+
+  /** Select the system a rotation loaded into the form names; the answer then takes it. */
+  function loadSystem(name) {
+    const select = $("in-system");
+    const option = namedOption(name);
+    select.value = option ? option.value : OWN;
+    if (!option) $("in-system-letters").value = name;
+    $("out-system").value = "";
+    showSystems();
+  }
+
   /** The request the form describes, and the problems found before sending it. */
   function request() {
     const type = $("in-type").value;
@@ -164,6 +237,8 @@
     };
     const rotation = TYPES[type].build(read, complain);
     if (TAKES_DEGREES.has(type)) rotation.degrees = flag("in_degrees");
+    const system = chosenSystem("system", complain);
+    if (system !== null) rotation[systemKey(type)] = system;
     const { found: axes, bad } = numbers($("out-axes").value);
     if (bad) problems.push({ field: "out-axes", detail: bad });
     const body = {
@@ -178,6 +253,8 @@
         davenport: { axes: rowsOfThree(axes || []), intrinsic: flag("out_d_intrinsic") },
       },
     };
+    const answerSystem = chosenSystem("out-system", complain);
+    if (system !== null && answerSystem !== null) body.output.axes = answerSystem;
     return { body, problems };
   }
 
@@ -195,11 +272,13 @@
     const parts = pointer.split("/").slice(1);
     if (parts[0] === "rotation") {
       if (parts.length === 1 || parts[1] === "type") return "type";
+      if (parts[1] === systemKey($("in-type").value)) return "system";
       if (parts[1] === "degrees") return "degrees";
       return TYPES[$("in-type").value].fields[parts[1]] || "type";
     }
     if (parts[0] === "convention") return "convention";
     if (parts[0] === "output") {
+      if (parts[1] === "axes") return "out-system";
       if (parts[1] === "euler") return "out-sequence";
       if (parts[1] === "davenport") return "out-axes";
       if (parts[1] === "include" && /gibbs/i.test(detail)) return "out-gibbs";
@@ -215,7 +294,8 @@
   function showError(field, detail) {
     const element = $(`err-${field}`) || $("err-general");
     element.textContent = element.textContent ? `${element.textContent} ${detail}` : detail;
-    const input = $(`in-${field}`) || $(field);
+    const input = field === "system" || field === "out-system" ? systemControl(field)
+      : $(`in-${field}`) || $(field);
     if (input && input.matches("input, textarea, select")) input.setAttribute("aria-invalid", "true");
   }
 
@@ -310,6 +390,7 @@
     for (const card of document.querySelectorAll(".card")) card.classList.add("stale");
     $("scene").classList.add("stale");
     $("status").textContent = message;
+    $("answer-system").textContent = "";
   }
 
   // --- showing the answer -------------------------------------------------------------
@@ -381,7 +462,8 @@
     $("scene").classList.remove("stale");
     const locked = e.gimbal_lock || d.gimbal_lock;
     $("status").textContent = locked ? "Converted. Gimbal lock: the first and third angles are ill-conditioned." : "Converted.";
-    view.show(bodyAxes(result.matrix, convention));
+    $("answer-system").textContent = result.axes ? `Written in ${systemText(result.axes)}.` : "";
+    view.show(bodyAxes(result.matrix, convention), result.axes ? systemAxes(result.axes) : null);
   }
 
   /** The body frame's axes in the reference frame: the columns of the active matrix, which
@@ -440,6 +522,7 @@
       }
     }
     showType();
+    showSystems();
   }
 
   // --- loading a rotation into the form (a type switch, the finder's "use this") -------
@@ -448,6 +531,8 @@
 
   function load(rotation) {
     $("in-type").value = rotation.type;
+    const system = rotation[systemKey(rotation.type)];
+    if (typeof system === "string") loadSystem(system);
     if ("degrees" in rotation) setRadio("in_degrees", rotation.degrees);
     switch (rotation.type) {
       case "quaternion": {
@@ -483,8 +568,15 @@
     showType();
   }
 
-  /** The last answer as a rotation of another type: switching keeps the rotation. */
+  /** The last answer as a rotation of another type: switching keeps the rotation (in the
+   * answer's system, which the input then takes). */
   function asRotation(type, result) {
+    const rotation = representation(type, result);
+    if (rotation && result.axes) rotation[systemKey(type)] = result.axes;
+    return rotation;
+  }
+
+  function representation(type, result) {
     const degrees = result.degrees;
     switch (type) {
       case "quaternion": return { type, ...result.quaternion };
@@ -506,6 +598,14 @@
     const HOME = { yaw: 35, pitch: 22 };
     const camera = { ...HOME };
     let axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    let labels = ["x", "y", "z"];
+    // The scene is drawn in the reference system of the answer's family (FLU for a body,
+    // ENU for the world; plain x, y, z when it names none), so that up is up on the
+    // screen: shown[i] is where the system's axis i points in it (a left-handed system
+    // looks left-handed). craft: the aircraft's forward, left and up there.
+    const IDENTITY = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    let shown = IDENTITY;
+    let craft = IDENTITY;
     const COLOURS = ["#d62728", "#2ca02c", "#1f5fd6"];
     const rad = Math.PI / 180;
 
@@ -556,7 +656,21 @@
       };
     }
 
-    const toWorld = (p) => add(add(scale(axes[0], p[0]), scale(axes[1], p[1])), scale(axes[2], p[2]));
+    const combine = (basis, p) => add(add(scale(basis[0], p[0]), scale(basis[1], p[1])), scale(basis[2], p[2]));
+    /** A vector written in the system, drawn: the signed permutation's own inverse is its transpose. */
+    const drawn = (p) => combine(shown, p);
+    const inSystem = (p) => shown.map((axis) => dot(axis, p));
+    /** A point of the aircraft (x forward, y left, z up), where the body frame carries it. */
+    const carried = (p) => drawn(combine(axes, inSystem(combine(craft, p))));
+
+    /** The aircraft in a system's reference: a body's own forward and up; in the world, it
+     * flies along the system's first horizontal axis. */
+    function aircraftIn(system) {
+      if (!system || system.some((axis) => axis.word === "forward" || axis.word === "back")) return IDENTITY;
+      const { vector: forward } = system.find((axis) => axis.vector[2] === 0);
+      const up = [0, 0, 1];
+      return [forward, cross(up, forward), up];
+    }
 
     function arrow(project, to, colour, width, label, dashed) {
       const [x0, y0] = project([0, 0, 0]);
@@ -610,18 +724,17 @@
         }
       }
       ["x₀", "y₀", "z₀"].forEach((label, i) => {
-        const to = [0, 0, 0];
-        to[i] = 1.55;
-        arrow(project, to, "rgba(110, 110, 110, 0.55)", 1.5 * ratio, label, true);
+        arrow(project, scale(shown[i], 1.55), "rgba(110, 110, 110, 0.55)", 1.5 * ratio, label, true);
       });
       const e = eye();
+      const fin = carried([0, 0, 1]);
       const faces = AIRCRAFT.map((part) => {
-        const world = part.face.map(toWorld);
+        const world = part.face.map(carried);
         const screen = world.map(project);
         const depth = screen.reduce((sum, p) => sum + p[2], 0) / screen.length;
         const normal = cross(add(world[1], scale(world[0], -1)), add(world[2], scale(world[0], -1)));
         const facing = dot(normal, add(e, scale(world[0], -1))) > 0;
-        const fill = part.fill || (facing === (dot(normal, axes[2]) > 0) ? part.top : part.under);
+        const fill = part.fill || (facing === (dot(normal, fin) > 0) ? part.top : part.under);
         return { screen, depth, fill };
       }).sort((a, b) => b.depth - a.depth);
       context.globalAlpha = 0.9;
@@ -636,13 +749,14 @@
         context.stroke();
       }
       context.globalAlpha = 1;
-      ["x", "y", "z"].forEach((label, i) => arrow(project, scale(axes[i], 1.25), COLOURS[i], 3 * ratio, label, false));
+      labels.forEach((label, i) => arrow(project, scale(drawn(axes[i]), 1.25), COLOURS[i], 3 * ratio, label, false));
       canvas.dataset.camera = JSON.stringify([camera.yaw, camera.pitch]);
     }
 
     function describe() {
       const r = (v) => v.map((n) => Math.round(n * 1000) / 1000).join(", ");
-      canvas.setAttribute("aria-label", `3D view. Body frame in the reference frame: x along (${r(axes[0])}), y along (${r(axes[1])}), z along (${r(axes[2])}).`);
+      const along = labels.map((label, i) => `${label} along (${r(axes[i])})`).join(", ");
+      canvas.setAttribute("aria-label", `3D view. Body frame in the reference frame: ${along}.`);
     }
 
     let dragging = null;
@@ -673,9 +787,15 @@
     window.addEventListener("resize", draw);
 
     return {
-      show(newAxes) {
+      /** The body axes in the reference frame; system: the answer's axes (each its word
+       * and direction, as systemAxes gives them), or null. */
+      show(newAxes, system) {
         axes = newAxes;
+        labels = system ? system.map((axis, i) => `${"xyz"[i]} ${axis.word}`) : ["x", "y", "z"];
+        shown = system ? system.map((axis) => axis.vector) : IDENTITY;
+        craft = aircraftIn(system);
         canvas.dataset.bodyAxes = JSON.stringify(axes);
+        canvas.dataset.axisLabels = JSON.stringify(labels);
         describe();
         draw();
       },
@@ -799,6 +919,7 @@
       if (rotation) load(rotation);
       showType();
     }
+    if (event.target.id === "in-system" || event.target.id === "out-system") showSystems();
     soon();
   });
   form.addEventListener("submit", (event) => { event.preventDefault(); convert(); });
