@@ -340,13 +340,8 @@ def _sorted(items: list[Any], arrays: frozenset[str]) -> list[tuple[Kind, list[i
                         column = list(map(len, column))
                     elif kinds <= {int, float}:
                         column = [0] * len(column)  # numbers (the angles of axis-angle)
-                    else:
-                        # A string under an array's name is another model's option (a
-                        # rotation's axes beside Davenport's): sorted by its value.
-                        column = [
-                            len(v) if type(v) is list else v if type(v) is str else -1
-                            for v in column
-                        ]
+                    else:  # a string there is another model's option (axes, Davenport's array)
+                        column = [len(v) if type(v) is list else _option(v) for v in column]
                     kinds = set(map(type, column))
                 elif not kinds <= {str, bool, int, float}:
                     return None  # a list or an object where an option belongs
@@ -361,6 +356,10 @@ def _sorted(items: list[Any], arrays: frozenset[str]) -> list[tuple[Kind, list[i
             parts = split
         sorts += [((names, values), part) for values, part in parts]
     return sorted(sorts, key=lambda sort: sort[1][0])
+
+
+def _option(value: Any) -> Any:
+    return value if type(value) is str else -1  # a string sorts by its value
 
 
 def _numbers(column: list[Any], shape: tuple[int, ...]) -> FloatArray | None:
