@@ -80,6 +80,12 @@ class RequestAxes:
             return basis.axial_vector_one(v) if axial else basis.vector_one(v)
         return basis.axial_vectors(v) if axial else basis.vectors(v)
 
+    def given_component(self, spelling: str | None, side: str, component: int) -> int:
+        """Which component of a vector as given (in ``spelling``'s ``side`` system) the
+        working vector's ``component`` was: for errors that point at the client's number."""
+        change = self.change(spelling)
+        return component if change is None else getattr(change, side).order[component]
+
     def answered(self, content: dict[str, Any], side: str | None = None) -> dict[str, Any]:
         """``content`` with the answer's systems said in it (``side``: only the target's
         or the source's, for vectors), when one is named."""
@@ -141,12 +147,12 @@ def request_axes(
         )
     if one_system:
         for path, spelling in [*named, *([(("output", "axes"), output)] if output else [])]:
-            systems = rotation_axes(spelling)
-            if systems.target != systems.source:
+            if not rotation_axes(spelling).one_system:
                 raise invalid(
                     path,
-                    f"{spelling} names two systems (target/source, an attitude); this "
-                    "operation chains rotations written in one system each",
+                    f"{spelling} names two systems (target/source): an attitude takes one "
+                    "system's coordinates to another's, so it has no composition or power "
+                    "of its own; this operation takes rotations written in one system each",
                 )
     given = rotation_axes(named[0][1])
     if output is None:

@@ -90,8 +90,9 @@ class AxisSystem:
 def axis_system(spelling: str) -> AxisSystem:
     """The system a name (``"ros"``, ``"unity"``, …) or three letters (``"RDF"``) stand
     for, case-insensitive; :class:`InvalidValueError` saying what is wrong otherwise."""
-    key = spelling.strip()
-    letters = NAMED.get(key.lower(), key.upper())
+    key = spelling
+    # ASCII letters only, as given: str.upper would read "ﬂu" (a ligature) as FLU.
+    letters = NAMED.get(key.lower(), key.upper()) if key.isascii() else ""
     if len(letters) != 3 or any(letter not in _WORDS for letter in letters):
         raise InvalidValueError(
             f"unknown axes {spelling!r}: a name ({', '.join(sorted(NAMED))}) or three "
@@ -237,8 +238,13 @@ class RotationAxes:
     source: AxisSystem
 
     @property
+    def one_system(self) -> bool:
+        """Whether target and source are one system (``ros/flu`` is: both are FLU)."""
+        return self.target.letters == self.source.letters
+
+    @property
     def name(self) -> str:
-        if self.target == self.source:
+        if self.one_system:
             return self.target.name
         return f"{self.target.name}/{self.source.name}"
 

@@ -170,7 +170,12 @@ def integrate(request: ms.IntegrateRequest, batches: Batches) -> dict[str, Any]:
             degrees=request.degrees,
         )
     except InvalidValueError as error:
-        raise problem_from_core(error.within("angular_velocity")) from None
+        path = error.path
+        if len(path) == 2 and isinstance(path[1], int):  # the component the client wrote
+            written = batches.axes.given_component(system_of(request.initial), side, path[1])
+            path = (path[0], written)
+        located = InvalidValueError(error.reason, path).within("angular_velocity")
+        raise problem_from_core(located) from None
     require_finite(q, ("angular_velocity",), "a rate × dt is not finite in float64")
     answer = rotation_result(precise(q), request.output, request.convention, batches.axes)
     return {"rotation": answer}

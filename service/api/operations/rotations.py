@@ -167,6 +167,7 @@ OPERATIONS = (
         request=rs.PowerRequest,
         response=rs.RotationResponse,
         run=power,
+        axes_of_one_system=True,
         binary=CONVERSIONS,
     ),
     Operation(
