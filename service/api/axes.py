@@ -62,9 +62,10 @@ class RequestAxes:
 
     def rotation(self, q: Any, spelling: str | None) -> Any:
         """Precise unit quaternion(s) written in ``spelling``'s systems, in the working
-        ones: 4 (high, low) pairs, or an array ``(..., 4, 2)``."""
+        ones: 4 (high, low) pairs, or an array ``(..., 4, 2)``, fresh from a conversion
+        (changed in place where the change only flips signs)."""
         change = self.change(spelling)
-        return q if change is None else change.precise(q)
+        return q if change is None else change.precise(q, in_place=True)
 
     def vectors(
         self, v: Any, spelling: str | None, *, side: str = "source", axial: bool = False

@@ -146,15 +146,20 @@ class ChangeOfBasis:
         result *= np.array(self.signs, dtype=np.float64)
         return result
 
-    def quaternions(self, q: Any) -> FloatArray:
+    def quaternions(self, q: Any, *, in_place: bool = False) -> FloatArray:
         """(w, det P · P v) for quaternions ``(..., 4)`` written w, x, y, z (or precise
-        ones, ``(..., 4, 2)``, each part the same): exact."""
+        ones, ``(..., 4, 2)``, each part the same): exact. ``in_place``: ``q`` (a float64
+        array the caller owns) may be overwritten, where the change only flips signs
+        (OpenCV's camera to OpenGL's), and is then the answer: no new array."""
         q = np.asarray(q, dtype=np.float64)
         order = [0, *(1 + j for j in self.order)]
         signs = np.array([1, *(self.determinant * s for s in self.signs)], dtype=np.float64)
         precise = q.ndim >= 2 and q.shape[-2:] == (4, 2)
-        # np.take keeps the result C-contiguous (an index array there would not).
-        result: FloatArray = np.take(q, order, axis=-2 if precise else -1)
+        if in_place and self.order == (0, 1, 2) and q.flags.writeable:
+            result: FloatArray = q
+        else:
+            # np.take keeps the result C-contiguous (an index array there would not).
+            result = np.take(q, order, axis=-2 if precise else -1)
         result *= signs[:, None] if precise else signs
         return result
 
@@ -296,10 +301,15 @@ class RotationChange:
         found: FloatArray = precise_from_matrix(c)
         return found
 
-    def precise(self, q: Any) -> Any:
-        """Precise unit quaternion(s): 4 (high, low) pairs, or an array ``(..., 4, 2)``."""
+    def precise(self, q: Any, *, in_place: bool = False) -> Any:
+        """Precise unit quaternion(s): 4 (high, low) pairs, or an array ``(..., 4, 2)``
+        (``in_place``: as :meth:`ChangeOfBasis.quaternions`)."""
         single = isinstance(q, tuple)
-        moved = self.source.quaternion_one(q) if single else self.source.quaternions(q)
+        moved: Any = (
+            self.source.quaternion_one(q)
+            if single
+            else self.source.quaternions(q, in_place=in_place)
+        )
         correction = self._correction
         if correction is None:
             return moved

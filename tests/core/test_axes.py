@@ -226,3 +226,17 @@ def test_unitys_euler_is_extrinsic_zxy_in_its_own_axes() -> None:
     ros = Rotation.from_quat(q_ros, scalar_first=True)
     assert np.allclose(ros.apply([1.0, 0, 0]), [0, -1, 0])
     assert np.allclose(ros.as_euler("ZYX", degrees=True), [-90, 0, 0])
+
+
+def test_a_change_in_place_is_the_change_and_leaves_read_only_input_alone() -> None:
+    rng = np.random.default_rng(4)
+    q = rng.normal(size=(50, 4, 2))
+    for source, target in (("opencv", "opengl"), ("ros", "unity")):
+        change = axes.change_of_basis(source, target)
+        expected = change.quaternions(q)
+        owned = q.copy()
+        assert change.quaternions(owned, in_place=True).tobytes() == expected.tobytes()
+        frozen = q.copy()
+        frozen.flags.writeable = False
+        assert change.quaternions(frozen, in_place=True).tobytes() == expected.tobytes()
+        assert frozen.tobytes() == q.tobytes()
