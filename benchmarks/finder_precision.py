@@ -1,0 +1,94 @@
+"""The convention finder on short prints: hit rate and false-match rate by print precision.
+
+    PYTHONPATH=. .venv/bin/python benchmarks/finder_precision.py [--poses 8] [--samples 300]
+
+For each print precision (2 to 7 decimals, 3 to 7 significant digits), with no
+``tolerance`` given (the finder's default):
+
+- hit rate: over every reading of 3, 4 and 9 numbers (tests/printing.py) and
+  ``--poses`` seeded random poses, the share of prints the finder matches with
+  the true reading first;
+- false-match rate: over ``--samples`` seeded inputs of each family, the share
+  that match anything although they are no reading of the known pose. "other
+  pose": a random reading of another random pose, printed at that precision;
+  "uniform": plain random numbers (3 in [-π, π], 4 or 9 in [-1, 1]).
+
+Also the median margin of the hits (docs/conventions.md, "Which convention is
+it?"), where the finder gives one. Deterministic: the same seeds every run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from service.core.identify import identify  # noqa: E402
+from tests.finder_samples import (  # noqa: E402
+    COUNTS,
+    PRECISIONS,
+    other_pose_prints,
+    quietly_printed,
+    random_poses,
+    uniform_numbers,
+)
+from tests.printing import all_readings  # noqa: E402
+
+READINGS = [r for count in COUNTS for r in all_readings(count)]
+
+
+def hits(precision: str, poses: int) -> tuple[float, float | None]:
+    """(share of prints matched with the true reading first, median margin of those)."""
+    found, margins, total = 0, [], 0
+    for pose in random_poses(25, poses):
+        known = pose.as_quat(scalar_first=True)
+        for reading in READINGS:
+            numbers = PRECISIONS[precision](quietly_printed(reading, pose))
+            answer = identify(numbers, known=known)
+            total += 1
+            if answer.matches and reading in answer.matches[0].readings:
+                found += 1
+                margin = getattr(answer, "margin", None)  # None: a finder without margins
+                if margin is not None:
+                    margins.append(margin)
+    return found / total, statistics.median(margins) if margins else None
+
+
+def false_matches(precision: str, samples: int) -> tuple[float, float]:
+    """The share of each family's inputs that match anything."""
+    rates = []
+    for family in (other_pose_prints, uniform_numbers):
+        matched = sum(
+            bool(identify(numbers, known=known.as_quat(scalar_first=True)).matches)
+            for numbers, known in family(52, samples, precision)
+        )
+        rates.append(matched / samples)
+    return rates[0], rates[1]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--poses", type=int, default=8)
+    parser.add_argument("--samples", type=int, default=300)
+    args = parser.parse_args()
+    print(
+        f"{len(READINGS)} readings × {args.poses} poses per precision; "
+        f"{args.samples} inputs per family for false matches (3, 4, 9 numbers in turn)"
+    )
+    print(
+        f"{'print':14} {'hit rate':>9} {'median margin':>14} {'false: other pose':>18} "
+        f"{'false: uniform':>15}"
+    )
+    for precision in PRECISIONS:
+        rate, margin = hits(precision, args.poses)
+        other, uniform = false_matches(precision, args.samples)
+        shown = "-" if margin is None else f"{margin:.3g}"
+        print(f"{precision:14} {rate:9.1%} {shown:>14} {other:18.2%} {uniform:15.2%}")
+
+
+if __name__ == "__main__":
+    main()
