@@ -13,7 +13,7 @@ For each print precision (2 to 7 decimals, 3 to 7 significant digits), with no
   pose": a random reading of another random pose, printed at that precision;
   "uniform": plain random numbers (3 in [-π, π], 4 or 9 in [-1, 1]).
 
-Also the median margin of the hits (docs/conventions.md, "Which convention is
+Also the median and the least margin of the hits (docs/conventions.md, "Which convention is
 it?"), where the finder gives one. Deterministic: the same seeds every run.
 """
 
@@ -41,8 +41,8 @@ from tests.printing import all_readings  # noqa: E402
 READINGS = [r for count in COUNTS for r in all_readings(count)]
 
 
-def hits(precision: str, poses: int) -> tuple[float, float | None]:
-    """(share of prints matched with the true reading first, median margin of those)."""
+def hits(precision: str, poses: int) -> tuple[float, list[float]]:
+    """(share of prints matched with the true reading first, the margins of those)."""
     found, margins, total = 0, [], 0
     for pose in random_poses(25, poses):
         known = pose.as_quat(scalar_first=True)
@@ -55,7 +55,7 @@ def hits(precision: str, poses: int) -> tuple[float, float | None]:
                 margin = getattr(answer, "margin", None)  # None: a finder without margins
                 if margin is not None:
                     margins.append(margin)
-    return found / total, statistics.median(margins) if margins else None
+    return (found / total if total else float("nan")), margins
 
 
 def false_matches(precision: str, samples: int) -> tuple[float, float]:
@@ -66,7 +66,7 @@ def false_matches(precision: str, samples: int) -> tuple[float, float]:
             bool(identify(numbers, known=known.as_quat(scalar_first=True)).matches)
             for numbers, known in family(52, samples, precision)
         )
-        rates.append(matched / samples)
+        rates.append(matched / samples if samples else float("nan"))
     return rates[0], rates[1]
 
 
@@ -74,20 +74,29 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--poses", type=int, default=8)
     parser.add_argument("--samples", type=int, default=300)
+    parser.add_argument(
+        "--precisions",
+        nargs="*",
+        default=list(PRECISIONS),
+        metavar="PRINT",
+        help='e.g. "2 decimals" "3 significant" (default: all)',
+    )
     args = parser.parse_args()
     print(
         f"{len(READINGS)} readings × {args.poses} poses per precision; "
         f"{args.samples} inputs per family for false matches (3, 4, 9 numbers in turn)"
     )
     print(
-        f"{'print':14} {'hit rate':>9} {'median margin':>14} {'false: other pose':>18} "
-        f"{'false: uniform':>15}"
+        f"{'print':14} {'hit rate':>9} {'margin: median':>15} {'least':>7} "
+        f"{'false: other pose':>18} {'false: uniform':>15}"
     )
-    for precision in PRECISIONS:
-        rate, margin = hits(precision, args.poses)
+    for precision in args.precisions:
+        rate, margins = hits(precision, args.poses)
         other, uniform = false_matches(precision, args.samples)
-        shown = "-" if margin is None else f"{margin:.3g}"
-        print(f"{precision:14} {rate:9.1%} {shown:>14} {other:18.2%} {uniform:15.2%}")
+        median, least = (
+            (f"{statistics.median(margins):.3g}", f"{min(margins):.3g}") if margins else ("-", "-")
+        )
+        print(f"{precision:14} {rate:9.1%} {median:>15} {least:>7} {other:18.2%} {uniform:15.2%}")
 
 
 if __name__ == "__main__":

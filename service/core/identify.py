@@ -10,10 +10,20 @@ candidate is evaluated in one batch.
 Printed numbers are rounded, so the residual of the true reading is not 0. The
 default tolerance of a candidate is the larger of :data:`TOLERANCE_FLOOR` and
 how far rounding the numbers (and the vectors) to their printed digits can move
-its rotation at most (:func:`rounding_bound`): the digits a number shows bound
-its rounding, and numbers are taken to be printed with at least
-:data:`ASSUMED_DIGITS` significant digits, since a print of 0.500000 arrives as
-0.5 (see :func:`printed_half_units`).
+its rotation at most (:func:`rounding_bound`). The print's precision is read
+from the numbers themselves (:func:`printed_half_units`): tools print short
+(``tf2_echo`` 3 decimals, MATLAB's ``format short`` 4, many programs ``%.2f``),
+and JSON drops trailing zeros, which only makes a print look shorter. Prints are
+taken to show at least :data:`SHORTEST_DECIMALS` decimals or
+:data:`SHORTEST_SIGNIFICANT` significant digits, so that 1, 0, 0, 0 is not read
+as rounded by 0.5. A reading whose default tolerance exceeds
+:data:`TOLERANCE_CEILING` is too coarse to tell from chance (degrees printed with
+3 significant digits, read as radians): it matches only under a given tolerance.
+
+The answer's *margin* says how sure the best match is: the smallest ratio of
+residual to tolerance among the other candidates that may match (:func:`margin`).
+Above 1 no other reading fits; the print's rounding would have to be ``margin``
+times what its digits allow for the next reading to fit. At most 1: a tie.
 """
 
 from __future__ import annotations
@@ -32,20 +42,32 @@ from .quaternion import vector_norm
 from .readings import Reading, candidates
 
 __all__ = [
-    "ASSUMED_DIGITS",
     "MAX_VECTORS",
+    "SHORTEST_DECIMALS",
+    "SHORTEST_SIGNIFICANT",
+    "TOLERANCE_CEILING",
     "TOLERANCE_FLOOR",
     "Candidate",
     "Identification",
     "identify",
+    "margin",
     "printed_half_units",
     "rounding_bound",
 ]
 
 #: The smallest default tolerance, rad: the rounding of 6 or 7 printed digits.
 TOLERANCE_FLOOR = 1e-6
-#: Numbers are taken to be printed with at least this many significant digits.
-ASSUMED_DIGITS = 6
+#: A reading whose rounding alone can move its rotation further than this (rad) is too
+#: coarse to tell from chance (a ball of 0.1 rad holds 5e-5 of all rotations; of the
+#: true readings of prints with 2 decimals or 3 significant digits, the largest
+#: needs about 0.03): it matches only under a given ``tolerance``.
+TOLERANCE_CEILING = 0.1
+#: The shortest prints read without a tolerance: at least this many decimals, or at
+#: least SHORTEST_SIGNIFICANT significant digits (whichever allows more rounding).
+#: Fewer would read 1, 0, 0, 0 as anything within 0.5 of it; shorter prints need
+#: ``tolerance``.
+SHORTEST_DECIMALS = 2
+SHORTEST_SIGNIFICANT = 3
 #: How many of the nearest candidates are answered when none matches.
 NEAREST = 5
 #: The most vectors one identification takes: a few that are not parallel tell the
@@ -75,6 +97,8 @@ class Identification:
     hints: list[str]
     #: The before vectors span at most a line (vectors mode): turns about it all fit.
     one_direction: bool
+    #: When something matches: the least residual / tolerance of the other candidates.
+    margin: float | None = None
 
 
 def _decimal_digits(value: float) -> tuple[int, int]:
@@ -86,26 +110,27 @@ def _decimal_digits(value: float) -> tuple[int, int]:
 def printed_half_units(values: FloatArray) -> FloatArray:
     """Half a unit in the last printed digit of each number, as far as they show it.
 
-    A tool prints with fixed decimals (``%.6f``) or fixed significant digits
-    (``%.6g``); which one is not known, so each number's rounding is taken as the
+    A tool prints with fixed decimals (``%.3f``) or fixed significant digits
+    (``%.4g``); which one is not known, so each number's rounding is taken as the
     larger the two allow: the most decimals any number shows, or the most
-    significant digits any number shows, and at least what the coarser of
-    :data:`ASSUMED_DIGITS` decimals and as many significant digits of the largest
-    number leaves (0.001234 may be ``%.6f``'s). A number's own digits bound it
-    too: 0.5 cannot have been rounded by more than 0.05.
+    significant digits any number shows (a print shows at least what its longest
+    number shows: trailing zeros lost in JSON only hide digits). At least
+    :data:`SHORTEST_DECIMALS` decimals or :data:`SHORTEST_SIGNIFICANT` significant
+    digits of the largest number are taken as printed, whichever is coarser. A
+    number's own digits bound it too: 0.5 cannot have been rounded by more than 0.05.
     """
     flat = np.asarray(values, dtype=np.float64).reshape(-1)
     shown = [_decimal_digits(float(x)) if x != 0 else None for x in flat]
     known = [s for s in shown if s is not None]
     if not known:
-        return np.zeros(flat.shape)
+        return np.full(flat.shape, 0.5 * 10.0**-SHORTEST_DECIMALS)
     leading = [count - 1 + last for count, last in known]
-    significant = max(ASSUMED_DIGITS, *(count for count, _ in known))
-    assumed = min(ASSUMED_DIGITS, ASSUMED_DIGITS - 1 - max(leading))
-    decimals = max(assumed, *(-last for _, last in known))
+    significant = max(SHORTEST_SIGNIFICANT, *(count for count, _ in known))
+    shortest = min(SHORTEST_DECIMALS, SHORTEST_SIGNIFICANT - 1 - max(leading))
+    decimals = max(shortest, *(-last for _, last in known))
+    fixed = 10.0**-decimals
     half_units = []
     for s in shown:
-        fixed = 10.0**-decimals
         if s is None:
             half_units.append(0.5 * fixed)
             continue
@@ -125,6 +150,12 @@ def _angle_of_tilt(error: float, length: float) -> float:
     return float(np.arcsin(min(1.0, error / length))) if length > 0 else np.pi
 
 
+def _least_length(numbers: FloatArray, error: float) -> float:
+    """The shortest vector within ``error`` of ``numbers``: where MRPs and Gibbs vectors
+    are the most sensitive of the rounding's reach."""
+    return max(0.0, _length(numbers) - error)
+
+
 def rounding_bound(reading: Reading, numbers: FloatArray, half_units: FloatArray) -> float:
     """How far (rad) rounding ``numbers`` by ``half_units`` can move ``reading``'s rotation.
 
@@ -132,8 +163,10 @@ def rounding_bound(reading: Reading, numbers: FloatArray, half_units: FloatArray
     plus a margin): a quaternion's direction moves at most asin(|δ|/|q|) and its
     rotation twice that; a matrix's nearest rotation moves at most |δM|_F / σ_min; Euler
     angles move the rotation by at most the sum of their errors; a rotation vector
-    by at most its error; MRPs by 4|δ| and Gibbs vectors by 2|δ| (their derivatives
-    at 0, the largest); an axis-angle by the angle's error plus twice the axis's tilt.
+    by at most its error; MRPs p by 4|δ| / (1 + |p|²) and Gibbs vectors g by
+    2|δ| / √(1 + |g|²) (the largest derivatives, along and across the vector, at the
+    shortest vector within |δ|); an axis-angle by the angle's error plus twice the
+    axis's tilt.
     """
     unit = np.pi / 180 if reading.degrees else 1.0
     size = _length(half_units)
@@ -148,9 +181,10 @@ def rounding_bound(reading: Reading, numbers: FloatArray, half_units: FloatArray
     elif reading.kind == "rotation_vector":
         bound = size * unit
     elif reading.kind == "mrp":
-        bound = 4 * size
+        scale = float(np.hypot(1, _least_length(numbers, size)))
+        bound = 4 * (size / scale) / scale  # not / scale**2: it overflows for 1e300
     elif reading.kind == "gibbs":
-        bound = 2 * size
+        bound = 2 * size / np.hypot(1, _least_length(numbers, size))
     else:  # axis_angle
         axis, angle = (slice(0, 3), 3) if reading.order == "axis, angle" else (slice(1, 4), 0)
         tilt = _angle_of_tilt(_length(half_units[axis]), _length(numbers[axis]))
@@ -191,10 +225,20 @@ def _residuals(
 
 
 def _hints(
-    numbers: FloatArray, kind: str | None, vectors: tuple[FloatArray, FloatArray] | None
+    numbers: FloatArray,
+    kind: str | None,
+    vectors: tuple[FloatArray, FloatArray] | None,
+    coarse: list[Candidate],
 ) -> list[str]:
-    """What about the numbers (or vectors) explains that nothing fits."""
+    """What about the numbers (or vectors) explains that nothing fits; ``coarse``: the
+    candidates that fit only within a tolerance beyond the ceiling."""
     hints = []
+    if coarse:
+        hints.append(
+            f"{len(coarse)} interpretations fit only because the numbers are too coarse for "
+            f"them to tell (their rounding allows more than {TOLERANCE_CEILING:g} rad): give "
+            "more digits, or tolerance to accept them"
+        )
     size = len(numbers)
     if size == 9 and kind in (None, "matrix"):
         m = numbers.reshape(3, 3)
@@ -231,8 +275,9 @@ def _hints(
             )
     hints.append(
         "the tool may use a convention not enumerated here (a left-handed frame, a "
-        "different pose than the one given, or numbers with fewer than "
-        f"{ASSUMED_DIGITS} significant digits: then give tolerance)"
+        "different pose than the one given, or numbers printed with fewer than "
+        f"{SHORTEST_DECIMALS} decimals and {SHORTEST_SIGNIFICANT} significant digits: "
+        "then give tolerance)"
     )
     return hints
 
@@ -246,6 +291,19 @@ def _directions(vectors: FloatArray) -> FloatArray:
 def _spans_one_direction(units: FloatArray) -> bool:
     singular = np.linalg.svd(units, compute_uv=False)
     return len(singular) < 2 or bool(singular[1] <= 1e-6 * singular[0])
+
+
+def margin(
+    residuals: FloatArray, tolerances: FloatArray, best: int, ceiling: float = np.inf
+) -> float | None:
+    """How far candidate ``best`` stands from the rest: the least residual / tolerance of
+    the other candidates whose tolerance is within ``ceiling`` (those beyond it are too
+    coarse to tell anything, and never match). None when there is none; at most 1
+    exactly when another candidate matches too."""
+    ratios = np.where(tolerances <= ceiling, residuals / tolerances, np.inf)
+    others = np.delete(ratios, best)
+    least = float(np.min(others)) if len(others) else np.inf
+    return least if np.isfinite(least) else None
 
 
 def identify(
@@ -280,21 +338,27 @@ def identify(
         if key not in bounds:
             bound = rounding_bound(names[0], flat, half_units) + extra
             bounds[key] = min(np.pi, max(TOLERANCE_FLOOR, bound))
-    found = [
-        Candidate(
-            names,
-            q[k],
-            float(residuals[k]),
+    limits = np.array(
+        [
             tolerance
             if tolerance is not None
-            else bounds[(names[0].kind, names[0].order, names[0].degrees)],
-        )
+            else bounds[(names[0].kind, names[0].order, names[0].degrees)]
+            for names in groups
+        ]
+    )
+    found = [
+        Candidate(names, q[k], float(residuals[k]), float(limits[k]))
         for k, names in enumerate(groups)
     ]
-    ranked = sorted(found, key=lambda c: c.residual)  # stable: the readings' fixed order
-    matches = [c for c in ranked if c.residual <= c.tolerance]
+    order = sorted(range(len(found)), key=lambda k: found[k].residual)  # stable: fixed order
+    ranked = [found[k] for k in order]
+    # Without a given tolerance, a reading too coarse to tell is never a match.
+    ceiling = np.inf if tolerance is not None else TOLERANCE_CEILING
+    matches = [c for c in ranked if c.residual <= c.tolerance <= ceiling]
     one_direction = directions is not None and _spans_one_direction(directions[0])
     tried = sum(len(names) for names in groups)
     if matches:
-        return Identification(matches, [], tried, [], one_direction)
-    return Identification([], ranked[:NEAREST], tried, _hints(flat, kind, vectors), False)
+        sure = margin(residuals, limits, order[0], ceiling)
+        return Identification(matches, [], tried, [], one_direction, sure)
+    coarse = [c for c in ranked if c.residual <= c.tolerance]
+    return Identification([], ranked[:NEAREST], tried, _hints(flat, kind, vectors, coarse), False)

@@ -227,3 +227,17 @@ def test_a_symmetric_rotation_of_vectors_is_a_tie_with_a_second_pose(client: Any
     answer = _identify(client, {"numbers": [1, 0, 0, 0], "vectors": vectors})
     assert answer["tied"] is True and "rotate the vectors by a second pose" in answer["advice"]
     assert answer["second_pose"]["angles"] == [30, 20, 10]
+
+
+def test_a_short_print_is_identified_with_its_margin(client: Any) -> None:
+    # tf2_echo prints 3 decimals: [0.000, 0.000, 0.707, 0.707] arrives as below
+    known = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 90, "degrees": True}
+    answer = _identify(client, {"numbers": [0, 0, 0.707, 0.707], "known": known})
+    assert [m["interpretation"]["order"] for m in answer["matches"]] == ["xyzw"]
+    assert answer["tied"] is False and answer["margin"] > 100
+    tie = _identify(
+        client, {"numbers": [1, 0, 0, 0], "known": {"type": "quaternion", "wxyz": [1, 0, 0, 0]}}
+    )
+    assert tie["tied"] is True and tie["margin"] == 0
+    miss = _identify(client, {"numbers": [[1, 0, 0], [0, 1, 0], [0, 0, -1]], "known": KNOWN})
+    assert "margin" not in miss

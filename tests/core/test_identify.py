@@ -179,16 +179,23 @@ def test_the_default_tolerance_follows_the_printed_digits() -> None:
     assert list(printed_half_units(np.array([123.457, 0.0123457, 45.0]))) == pytest.approx(
         [5e-4, 5e-8, 5e-5]
     )
-    # 0.500000 arrives as 0.5: taken as printed with at least 6 digits, not 1
-    assert list(printed_half_units(np.array([0.5, 0.5, 0.5, 0.5]))) == pytest.approx([5e-7] * 4)
-    assert list(printed_half_units(np.array([90.0, 0.0, 45.0]))) == pytest.approx([5e-5] * 3)
+    # 0.50 arrives as 0.5: taken as printed with at least 2 decimals (the shortest print
+    # read without tolerance; issue 25 replaced the 6 digits assumed before), not 1
+    assert list(printed_half_units(np.array([0.5, 0.5, 0.5, 0.5]))) == pytest.approx([5e-3] * 4)
+    # ... or 3 significant digits of the largest number, when that is coarser: 90.0
+    assert list(printed_half_units(np.array([90.0, 0.0, 45.0]))) == pytest.approx([5e-2] * 3)
+    # tf2_echo's 3 decimals, MATLAB's format short 4: the most decimals shown
+    assert list(printed_half_units(np.array([0.707, 0.0, 0.5, 0.707]))) == pytest.approx([5e-4] * 4)
+    assert list(printed_half_units(np.array([0.7071, 0.0, 0.0, 0.7071]))) == pytest.approx(
+        [5e-5] * 4
+    )
     assert printed_half_units(np.array([0.7071067811865476, 0.5])).max() < 1e-16
     half = 0.7071067811865476  # 16 digits: rounding is far below the floor
     exact = identify(np.array([half, 0, 0, half]), known=np.array([half, 0, 0, half]))
     assert exact.matches[0].tolerance == TOLERANCE_FLOOR
-    # "1" may be 1.00000 of a 6-digit print: 5e-6 per number, twice |δ| for the rotation
+    # "1" may be 1.00 of a 2-decimal print: 5e-3 per number, twice |δ| for the rotation
     short = identify(np.array([0.0, 0, 0, 1]), known=np.array([0.0, 0, 0, 1]))
-    assert short.matches[0].tolerance == pytest.approx(1.01 * 2 * np.arcsin(1e-5))
+    assert short.matches[0].tolerance == pytest.approx(1.01 * 2 * np.arcsin(1e-2))
     given_one = identify(np.array([0.0, 0, 0, 1]), known=np.array([0.0, 0, 0, 1]), tolerance=0.5)
     assert {m.tolerance for m in given_one.matches} == {0.5}
 

@@ -7,7 +7,13 @@ from typing import Any
 import numpy as np
 
 from ...core import InvalidValueError
-from ...core.identify import MAX_VECTORS, Candidate, Identification, identify
+from ...core.identify import (
+    MAX_VECTORS,
+    TOLERANCE_CEILING,
+    Candidate,
+    Identification,
+    identify,
+)
 from ...core.readings import COUNT_WORDS
 from ...wire.problems import invalid, problem_from_core
 from ..endpoint import Operation
@@ -30,8 +36,9 @@ SECOND_POSE: dict[str, Any] = {
 }
 
 
-#: Ties whose tolerance reaches this (rad) come from coarse numbers, not from symmetry.
-COARSE = 0.1
+#: Ties whose tolerance reaches this (rad) come from coarse numbers (or a given tolerance
+#: as large), not from symmetry: the tolerance beyond which a default one never matches.
+COARSE = TOLERANCE_CEILING
 
 
 def _numbers(value: Any) -> Any:
@@ -142,9 +149,10 @@ def identify_conventions(request: cs.IdentifyRequest, batches: Batches) -> dict[
             where = ("vectors", *(error.path[:1] if single else error.path))
         raise problem_from_core(InvalidValueError(error.reason, where)) from None
     tied = len(found.matches) > 1
-    answer: dict[str, Any] = {
-        "matches": [_match(c, numbers) for c in found.matches],
-        "tied": tied,
+    answer: dict[str, Any] = {"matches": [_match(c, numbers) for c in found.matches], "tied": tied}
+    if found.margin is not None:  # beside tied: how sure, or how tied
+        answer["margin"] = found.margin
+    answer |= {
         "nearest": [_match(c, numbers) for c in found.nearest],
         "hints": found.hints,
         "tried": found.tried,

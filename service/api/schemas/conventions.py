@@ -111,7 +111,10 @@ class IdentifyRequest(StrictModel):
     tolerance: Omittable[Annotated[float, Field(gt=0)]] = Field(
         None,
         description="The largest residual of a match, rad. Absent: for each interpretation, the "
-        "larger of 1e-6 and how far rounding the numbers to their printed digits can move it.",
+        "larger of 1e-6 and how far rounding the numbers to their printed digits can move it "
+        "(the print's precision read from the numbers: the most decimals and the most "
+        "significant digits any of them shows, at least 2 decimals or 3 significant digits); "
+        "an interpretation whose rounding reaches beyond 0.1 rad is too coarse to match.",
         examples=[1e-6],
     )
 
@@ -208,6 +211,14 @@ class IdentifyResponse(ResponseModel):
                 "degrees": True,
             }
         ],
+    )
+    margin: Omittable[float] = Field(
+        None,
+        description="When something matches: how far the best match stands from the other "
+        "interpretations, the least residual / tolerance among them (those too coarse to match "
+        "left out). Above 1 no other fits: the numbers' rounding would have to be margin times "
+        "what their digits allow for the next one to fit; at most 1 exactly when tied.",
+        examples=[290.0],
     )
     nearest: list[Match] = Field(
         description="When nothing matches: the nearest interpretations, nearest first "
