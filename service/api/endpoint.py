@@ -51,6 +51,7 @@ from ..wire.body import (
 from ..wire.problems import CLIENT_CLOSED, ProblemError
 from ..wire.responses import json_response, npy_response
 from . import openapi_parts
+from .axes import request_axes
 from .binary import BODY_HEADER, FIELDS_HEADER, Binary, check_fields, parse_binary
 from .rotations import Batches
 from .validation import LARGE_BODY_BYTES, parse
@@ -97,6 +98,10 @@ class Operation:
     binary: Binary | None = None
     #: True for the binary form of another operation (:meth:`binary_form`).
     binary_only: bool = False
+    #: Its answer's coordinate systems are its input's swapped (an inverse).
+    axes_swap: bool = False
+    #: It takes rotations written in one system each, no target/source pair (compose).
+    axes_of_one_system: bool = False
 
     @property
     def name(self) -> str:
@@ -211,7 +216,10 @@ async def _answer(
             else:
                 parsed = parse(operation.request, data, limits.max_batch)
             del data
-            batches = Batches(limits.max_batch)
+            axes = request_axes(
+                parsed, swap=operation.axes_swap, one_system=operation.axes_of_one_system
+            )
+            batches = Batches(limits.max_batch, axes)
             content = operation.run(parsed, batches)
             del parsed
             if batches.size is not None:
