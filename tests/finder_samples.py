@@ -26,12 +26,12 @@ PRECISIONS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
 COUNTS = (3, 4, 9)
 
 
-def quietly_printed(reading: Reading, pose: Rotation) -> np.ndarray:
-    """The numbers ``reading`` prints for ``pose``, without scipy's gimbal-lock warning
-    (its angles still hold)."""
+def quietly_printed(reading: Reading, pose: Rotation, known_axes: str = "ros") -> np.ndarray:
+    """The numbers ``reading`` prints for ``pose`` (written in ``known_axes``), without
+    scipy's gimbal-lock warning (its angles still hold)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
-        return printed(reading, pose)
+        return printed(reading, pose, known_axes)
 
 
 def random_poses(seed: int, count: int) -> list[Rotation]:

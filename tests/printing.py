@@ -3,7 +3,9 @@
 
 ``printed(reading, rotation)`` gives the numbers a tool following ``reading``
 prints for ``rotation`` (a scipy Rotation, the pose): a passive tool prints the
-frame transformation, the inverse rotation.
+frame transformation, the inverse rotation. A reading with ``axes`` prints the
+pose written in those axes (the pose itself written in ``known_axes``): R_S = P R Pᵀ,
+P from the systems' letters, spelled out here apart from service.core.axes.
 """
 
 from __future__ import annotations
@@ -12,6 +14,46 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from service.core.readings import Reading
+
+#: Where each named system's +x, +y, +z point (docs/conventions.md's table).
+LETTERS = {
+    "ros": "FLU",
+    "frd": "FRD",
+    "opencv": "RDF",
+    "opengl": "RUB",
+    "unity": "RUF",
+    "unreal": "FRU",
+    "blender": "LBU",
+    "gltf": "LUF",
+    "enu": "ENU",
+    "ned": "NED",
+}
+BODY_SYSTEMS = [name for name, letters in LETTERS.items() if "F" in letters or "B" in letters]
+WORLD_SYSTEMS = ["enu", "ned"]
+_DIRECTIONS = {
+    **{"F": (1, 0, 0), "B": (-1, 0, 0), "L": (0, 1, 0), "R": (0, -1, 0)},
+    **{"E": (1, 0, 0), "W": (-1, 0, 0), "N": (0, 1, 0), "S": (0, -1, 0)},
+    **{"U": (0, 0, 1), "D": (0, 0, -1)},
+}
+#: The engines' own Euler angles, Unity's x, y, z and Unreal's pitch, yaw, roll.
+ENGINE_READINGS = [
+    Reading("euler", passive, order, sequence=sequence, intrinsic=False, degrees=True, axes=axes)
+    for passive in (False, True)
+    for order, sequence, axes in (
+        ("x, y, z", "zxy", "unity"),
+        ("pitch, yaw, roll", "xyz", "unreal"),
+    )
+]
+
+
+def written_in(pose: Rotation, source: str, target: str) -> Rotation:
+    """``pose``, written in the ``source`` system, written in ``target``: P R Pᵀ."""
+    rows = {
+        name: np.array([_DIRECTIONS[c] for c in LETTERS[name]], float) for name in (source, target)
+    }
+    p = rows[target] @ rows[source].T
+    return Rotation.from_matrix(p @ pose.as_matrix() @ p.T)
+
 
 SEQUENCES = [a + b + c for a in "xyz" for b in "xyz" for c in "xyz" if a != b and b != c]
 
@@ -49,10 +91,19 @@ def all_readings(count: int) -> list[Reading]:
     return found
 
 
-def printed(reading: Reading, pose: Rotation) -> np.ndarray:
-    """The numbers ``reading`` prints for ``pose``, at full precision (flat)."""
+def printed(reading: Reading, pose: Rotation, known_axes: str = "ros") -> np.ndarray:
+    """The numbers ``reading`` prints for ``pose`` (written in ``known_axes``), at full
+    precision (flat)."""
+    if reading.axes is not None:
+        pose = written_in(pose, known_axes, reading.axes)
     r = pose.inv() if reading.passive else pose
     kind = reading.kind
+    if reading.order == "x, y, z":  # Unity: turned z about z, x about x, y about y
+        z, x, y = r.as_euler("zxy", degrees=True)
+        return np.array([x, y, z])
+    if reading.order == "pitch, yaw, roll":  # Unreal: extrinsic xyz by -roll, -pitch, yaw
+        minus_roll, minus_pitch, yaw = r.as_euler("xyz", degrees=True)
+        return np.array([-minus_pitch, yaw, -minus_roll])
     if kind == "quaternion":
         # A JPL quaternion has the components of the Hamilton one (docs/conventions.md):
         # Trawny and Roumeliotis's q of a frame rotation C is scipy's quaternion of C^T.

@@ -11,19 +11,38 @@ angles negated in reverse order about the reversed axes, a vector negated).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from ..core.axes import axis_system, rotation_axes
 from ..core.nearest import ORTHOGONALITY_TOLERANCE
 from ..core.readings import Reading
+from ..core.readings_in_axes import ENGINE_EULER
 
 __all__ = ["description", "interpretation", "rotation_object"]
 
 #: Tools that print a reading, each checked in the tool's own documentation or source
-#: (cited in docs/conventions.md, "Which convention is it?"). Tools of a left-handed
-#: frame (Unity, Unreal) are left out: their numbers are no right-handed rotation.
+#: (cited in docs/conventions.md, "Which convention is it?"). A reading without axes
+#: names tools that have none (scipy's numbers are written in whatever axes yours are);
+#: the engines' are readings in their own axes.
 PRINTED_BY: dict[Reading, str] = {
+    Reading("quaternion", False, "xyzw", "hamilton", axes="unity"): "Unity's Quaternion "
+    "(x, y, z, w)",
+    Reading("quaternion", False, "xyzw", "hamilton", axes="unreal"): "Unreal's FQuat (X, Y, Z, W)",
+    Reading(
+        "euler", False, "x, y, z", sequence="zxy", intrinsic=False, degrees=True, axes="unity"
+    ): "Unity's Transform.eulerAngles and Quaternion.Euler(x, y, z)",
+    Reading(
+        "euler",
+        False,
+        "pitch, yaw, roll",
+        sequence="xyz",
+        intrinsic=False,
+        degrees=True,
+        axes="unreal",
+    ): "Unreal's FRotator(Pitch, Yaw, Roll)",
     Reading("quaternion", False, "xyzw", "hamilton"): "scipy's Rotation.as_quat(), Eigen's "
     "coeffs(), ROS geometry_msgs/Quaternion, three.js Quaternion.toArray()",
     Reading("quaternion", False, "wxyz", "hamilton"): "scipy's as_quat(scalar_first=True), "
@@ -47,11 +66,18 @@ PRINTED_BY: dict[Reading, str] = {
 }
 
 
+#: The orders of the engines' own Euler angles: (system, turns' angles from the numbers).
+ENGINES = {order: (system, picks) for system, (order, _, picks) in ENGINE_EULER.items()}
+
+
 def _tools(reading: Reading) -> list[str]:
     """Who prints numbers so: the verified table, and for Euler angles scipy (any
     sequence: upper case for intrinsic) and Eigen (intrinsic, radians)."""
-    tools = [PRINTED_BY[reading]] if reading in PRINTED_BY else []
-    if reading.kind == "euler" and not reading.passive:
+    if reading in PRINTED_BY:  # a tool of those axes: the one to name
+        return [PRINTED_BY[reading]]
+    generic = replace(reading, axes=None)  # tools without axes print in anyone's
+    tools = [PRINTED_BY[generic]] if generic in PRINTED_BY else []
+    if reading.kind == "euler" and not reading.passive and reading.order not in ENGINES:
         sequence = str(reading.sequence)
         letters = sequence.upper() if reading.intrinsic else sequence
         degrees = ", degrees=True" if reading.degrees else ""
@@ -68,7 +94,7 @@ def interpretation(reading: Reading) -> dict[str, Any]:
         "kind": reading.kind,
         "convention": "passive" if reading.passive else "active",
     }
-    for name in ("order", "algebra", "sequence", "intrinsic", "degrees"):
+    for name in ("order", "algebra", "sequence", "intrinsic", "degrees", "axes"):
         value = getattr(reading, name)
         if value is not None:
             found[name] = value
@@ -81,7 +107,12 @@ def _negated(values: Any) -> list[float]:
 
 def rotation_object(reading: Reading, numbers: Any) -> dict[str, Any]:
     """The rotation object (active convention) that means what ``reading`` of the flat
-    ``numbers`` means."""
+    ``numbers`` means, saying the axes they are written in where the reading has them."""
+    found = _rotation_object(reading, numbers)
+    return found if reading.axes is None else {**found, "axes": reading.axes}
+
+
+def _rotation_object(reading: Reading, numbers: Any) -> dict[str, Any]:
     n = [float(x) for x in np.asarray(numbers, dtype=np.float64).reshape(-1)]
     inverse = reading.passive
     kind = reading.kind
@@ -104,6 +135,8 @@ def rotation_object(reading: Reading, numbers: Any) -> dict[str, Any]:
     if kind == "euler":
         sequence = str(reading.sequence)
         angles = n
+        if reading.order in ENGINES:  # the numbers by axis: the turns' angles from them
+            angles = [0.0 + sign * n[index] for index, sign in ENGINES[str(reading.order)][1]]
         if inverse:
             sequence, angles = sequence[::-1], _negated(reversed(n))
         return {
@@ -137,6 +170,25 @@ _ORDER_WORDS = {
 }
 
 
+def _engine_words(reading: Reading) -> str:
+    if reading.order == "x, y, z":
+        return (
+            "Unity's Euler angles x, y, z (turned z about z, then x about x, then y about y: "
+            "extrinsic zxy), in degrees"
+        )
+    return "Unreal's rotator pitch, yaw, roll (extrinsic xyz by −roll, −pitch, yaw), in degrees"
+
+
+def _axes_words(reading: Reading) -> str:
+    """Where the numbers are written, in words ("" without axes)."""
+    if reading.axes is None:
+        return ""
+    systems = rotation_axes(reading.axes)
+    if systems.target == systems.source:
+        return f", written in {axis_system(reading.axes).describe()}"
+    return f", written in {systems.target.describe()} / {systems.source.describe()}"
+
+
 def _what(reading: Reading) -> str:
     kind = reading.kind
     units = (
@@ -147,6 +199,8 @@ def _what(reading: Reading) -> str:
         return f"a unit quaternion, {_ORDER_WORDS[str(reading.order)]}, in {algebra} algebra"
     if kind == "matrix":
         return f"a rotation matrix written {_ORDER_WORDS[str(reading.order)]}"
+    if kind == "euler" and reading.order in ENGINES:
+        return _engine_words(reading)
     if kind == "euler":
         axes = list(str(reading.sequence))
         if reading.intrinsic:
@@ -171,7 +225,7 @@ def description(readings: tuple[Reading, ...]) -> str:
         if first.passive
         else "of the rotation itself"
     )
-    line = f"{_what(first)}, {of_what}"
+    line = f"{_what(first)}{_axes_words(first)}, {of_what}"
     tools = [tool for reading in readings for tool in _tools(reading)]
     if tools:
         line += ": as " + "; ".join(tools)

@@ -40,6 +40,7 @@ from .matrix import fast_matrix_from_quaternion
 from .nearest import ORTHOGONALITY_TOLERANCE
 from .quaternion import vector_norm
 from .readings import Reading, candidates
+from .readings_in_axes import candidates_in_axes
 
 __all__ = [
     "MAX_VECTORS",
@@ -313,10 +314,14 @@ def identify(
     known: FloatArray | None = None,
     vectors: tuple[FloatArray, FloatArray] | None = None,
     tolerance: float | None = None,
+    axes: str | None = None,
 ) -> Identification:
     """Every candidate reading of ``numbers`` that reproduces ``known`` (a unit
     quaternion) or maps ``vectors`` = (before, after), each ``(N, 3)``, within its
     tolerance (``tolerance``, or the default of the module docstring), best first.
+    ``axes``: the coordinate system ``known`` (or the vectors) is written in; the
+    numbers are then read in every system of its family too
+    (:func:`.readings_in_axes.candidates_in_axes`).
 
     :class:`InvalidValueError` for a count no kind reads (see :func:`.readings.candidates`)
     or vectors that cannot be compared (zero, non-finite): the path names the field.
@@ -327,38 +332,33 @@ def identify(
             zero = np.flatnonzero(np.max(np.abs(v), axis=-1) == 0)
             if len(zero):
                 raise InvalidValueError("a zero vector has no direction", (name, int(zero[0])))
-    groups, q = candidates(flat, kind)
+    groups, q = candidates(flat, kind) if axes is None else candidates_in_axes(flat, kind, axes)
     directions = None if vectors is None else (_directions(vectors[0]), _directions(vectors[1]))
     residuals = _residuals(q, known, directions) if len(q) else np.empty(0)
     extra = _vectors_rounding(*vectors) if vectors is not None else 0.0
     half_units = printed_half_units(flat)
     bounds: dict[tuple[object, ...], float] = {}  # one per kind, order and unit
-    for names in groups:
-        key = (names[0].kind, names[0].order, names[0].degrees)
+    keys = [(names[0].kind, names[0].order, names[0].degrees) for names in groups]
+    for key, names in zip(keys, groups, strict=True):
         if key not in bounds:
             bound = rounding_bound(names[0], flat, half_units) + extra
             bounds[key] = min(np.pi, max(TOLERANCE_FLOOR, bound))
-    limits = np.array(
-        [
-            tolerance
-            if tolerance is not None
-            else bounds[(names[0].kind, names[0].order, names[0].degrees)]
-            for names in groups
-        ]
-    )
-    found = [
-        Candidate(names, q[k], float(residuals[k]), float(limits[k]))
-        for k, names in enumerate(groups)
-    ]
-    order = sorted(range(len(found)), key=lambda k: found[k].residual)  # stable: fixed order
-    ranked = [found[k] for k in order]
+    limits = np.array([tolerance if tolerance is not None else bounds[key] for key in keys])
+    limits = limits.reshape(len(groups))
+
+    def candidate(k: int) -> Candidate:  # made for the answered ones only: K may be 1000
+        return Candidate(groups[k], q[k], float(residuals[k]), float(limits[k]))
+
+    order = np.argsort(residuals, kind="stable")  # stable: ties keep the readings' order
     # Without a given tolerance, a reading too coarse to tell is never a match.
     ceiling = np.inf if tolerance is not None else TOLERANCE_CEILING
-    matches = [c for c in ranked if c.residual <= c.tolerance <= ceiling]
+    fits = (residuals <= limits) & (limits <= ceiling)
+    matches = [candidate(int(k)) for k in order if fits[k]]
     one_direction = directions is not None and _spans_one_direction(directions[0])
     tried = sum(len(names) for names in groups)
     if matches:
-        sure = margin(residuals, limits, order[0], ceiling)
+        sure = margin(residuals, limits, int(order[0]), ceiling)
         return Identification(matches, [], tried, [], one_direction, sure)
-    coarse = [c for c in ranked if c.residual <= c.tolerance]
-    return Identification([], ranked[:NEAREST], tried, _hints(flat, kind, vectors, coarse), False)
+    coarse = [candidate(int(k)) for k in order if residuals[k] <= limits[k]]
+    ranked = [candidate(int(k)) for k in order[:NEAREST]]
+    return Identification([], ranked, tried, _hints(flat, kind, vectors, coarse), False)

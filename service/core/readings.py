@@ -60,7 +60,11 @@ class Reading:
 
     ``order``: a quaternion's ``wxyz`` or ``xyzw``; axis-angle's ``axis, angle`` or
     ``angle, axis``; a matrix's ``rows`` or ``columns`` (the nine numbers row by row,
-    or column by column). ``passive``: the numbers describe the frame transformation.
+    or column by column); an engine's Euler angles, ``x, y, z`` (Unity's, about the
+    axes in that order) or ``pitch, yaw, roll`` (Unreal's), not in the order of the
+    turns (:mod:`.readings_in_axes`). ``passive``: the numbers describe the frame
+    transformation. ``axes``: the coordinate system the numbers are written in (None:
+    the known pose's, or none named).
     """
 
     kind: str
@@ -70,6 +74,7 @@ class Reading:
     sequence: str | None = None
     intrinsic: bool | None = None
     degrees: bool | None = None
+    axes: str | None = None
 
 
 Found = list[tuple[tuple[Reading, ...], FloatArray]]

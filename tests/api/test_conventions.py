@@ -241,3 +241,46 @@ def test_a_short_print_is_identified_with_its_margin(client: Any) -> None:
     assert tie["tied"] is True and tie["margin"] == 0
     miss = _identify(client, {"numbers": [[1, 0, 0], [0, 1, 0], [0, 0, -1]], "known": KNOWN})
     assert "margin" not in miss
+
+
+def test_a_quaternion_printed_by_unity_is_read_in_unitys_axes(client: Any) -> None:
+    from tests.printing import written_in
+
+    in_unity = written_in(POSE, "ros", "unity")
+    numbers = [round(float(x), 4) for x in in_unity.as_quat()]  # Unity prints x, y, z, w
+    answer = _identify(client, {"numbers": numbers, "known": {**KNOWN, "axes": "ros"}})
+    best = answer["matches"][0]
+    assert best["interpretation"]["axes"] == "unity" and best["rotation"]["axes"] == "unity"
+    assert "Unity's Quaternion" in best["description"] and answer["tried"] == 8 * 16
+    sent = ok(
+        client.post(
+            "/v1/rotations/convert", json={"rotation": best["rotation"], "output": {"axes": "ros"}}
+        )
+    )
+    miss = geodesic_angle(quaternion_out(sent["rotation"]), POSE.as_quat(scalar_first=True))
+    assert miss <= best["tolerance"]
+    plain = _identify(client, {"numbers": numbers, "known": KNOWN})  # no axes: none read
+    assert "axes" not in (plain["matches"] + plain["nearest"])[0]["interpretation"]
+
+
+def test_unreals_rotator_is_read_as_such_and_a_yaw_ties_two_systems(client: Any) -> None:
+    rotator = [10.0, 30.0, -20.0]  # pitch, yaw, roll, degrees
+    known = {
+        "type": "euler",
+        "sequence": "xyz",
+        "angles": [20, -10, 30],  # -roll, -pitch, yaw: Unreal's own formula
+        "intrinsic": False,
+        "degrees": True,
+        "axes": "unreal",
+    }
+    answer = _identify(client, {"numbers": rotator, "known": known})
+    best = answer["matches"][0]
+    assert best["interpretation"]["order"] == "pitch, yaw, roll"
+    assert (
+        best["rotation"]["angles"] == [20.0, -10.0, 30.0] and best["rotation"]["axes"] == "unreal"
+    )
+    yaw = {"type": "axis_angle", "axis": [0, 0, 1], "angle": 40, "degrees": True, "axes": "ros"}
+    numbers = Rotation.from_euler("z", 40, degrees=True).as_quat().round(6).tolist()
+    tie = _identify(client, {"numbers": numbers, "known": yaw})
+    assert tie["tied"] is True and tie["margin"] <= 1 and "second_pose" in tie
+    assert {"ros", "blender"} <= {m["interpretation"]["axes"] for m in tie["matches"]}

@@ -16,6 +16,7 @@ from ...core.identify import (
 )
 from ...core.readings import COUNT_WORDS
 from ...wire.problems import invalid, problem_from_core
+from ..axes import system_of
 from ..endpoint import Operation
 from ..interpretations import description, interpretation, rotation_object
 from ..rotations import Batches, rotation_quaternion
@@ -131,6 +132,9 @@ def identify_conventions(request: cs.IdentifyRequest, batches: Batches) -> dict[
         )
     known = None
     vectors = None
+    # Known's axes, its numbers kept in them (the working system is the given one): the
+    # numbers are read in every system of that family, and changed into it.
+    axes = None if request.known is None else system_of(request.known)
     if request.known is not None:
         q = rotation_quaternion(request.known, ("known",), False, batches)
         if not isinstance(q, tuple):
@@ -140,7 +144,12 @@ def identify_conventions(request: cs.IdentifyRequest, batches: Batches) -> dict[
         vectors = _vectors(request, batches)
     try:
         found = identify(
-            numbers, request.kind, known=known, vectors=vectors, tolerance=request.tolerance
+            numbers,
+            request.kind,
+            known=known,
+            vectors=vectors,
+            tolerance=request.tolerance,
+            axes=axes,
         )
     except InvalidValueError as error:
         where: tuple[str | int, ...] = ("numbers",)
@@ -170,8 +179,9 @@ OPERATIONS = (
         summary="Identify the conventions of another tool's numbers",
         description="Every interpretation of the numbers (quaternion order and algebra, active or "
         "passive, matrix by rows or columns, 24 Euler conventions, units, axis-angle, rotation "
-        "vectors, MRPs, Gibbs vectors) that reproduces the known pose or the rotated vectors, "
-        "best first, ties said as ties, with the rotation object to send this service.",
+        "vectors, MRPs, Gibbs vectors; with known.axes, in every named coordinate system of its "
+        "family too) that reproduces the known pose or the rotated vectors, best first, ties "
+        "said as ties, with the rotation object to send this service.",
         request=cs.IdentifyRequest,
         response=cs.IdentifyResponse,
         run=identify_conventions,

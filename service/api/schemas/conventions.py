@@ -99,7 +99,10 @@ class IdentifyRequest(StrictModel):
     known: Omittable[Rotation] = Field(
         None,
         description="The rotation the numbers describe, in this service's conventions (active). "
-        "Exactly one of known and vectors.",
+        "Exactly one of known and vectors. With axes (one system), the numbers are also read "
+        "as written in each named system of its family (a body's: ros, frd, opencv, opengl, "
+        "unity, unreal, blender, gltf; the world's: enu, ned), with Unity's and Unreal's own "
+        "Euler angles in theirs; with two (target/source), in those alone; without, in none.",
         examples=[KNOWN_EXAMPLE],
     )
     vectors: Omittable[Vectors] = Field(
@@ -132,13 +135,24 @@ class Interpretation(ResponseModel):
         "transformation, i.e. the inverse rotation.",
         examples=["active"],
     )
-    order: Omittable[Literal["wxyz", "xyzw", "axis, angle", "angle, axis", "rows", "columns"]] = (
-        Field(
-            None,
-            description="The order of the numbers: a quaternion's (scalar first or last), an "
-            "axis-angle's, or a matrix's (row by row, or column by column).",
-            examples=["xyzw"],
-        )
+    order: Omittable[
+        Literal[
+            "wxyz",
+            "xyzw",
+            "axis, angle",
+            "angle, axis",
+            "rows",
+            "columns",
+            "x, y, z",
+            "pitch, yaw, roll",
+        ]
+    ] = Field(
+        None,
+        description="The order of the numbers: a quaternion's (scalar first or last), an "
+        "axis-angle's, a matrix's (row by row, or column by column), or an engine's Euler "
+        "angles, not in the order of the turns: Unity's x, y, z (turned z, then x, then y: "
+        "extrinsic zxy) or Unreal's pitch, yaw, roll (extrinsic xyz by -roll, -pitch, yaw).",
+        examples=["xyzw"],
     )
     algebra: Omittable[QuaternionAlgebra] = Field(
         None, description="A quaternion's algebra.", examples=["hamilton"]
@@ -151,6 +165,12 @@ class Interpretation(ResponseModel):
     )
     degrees: Omittable[bool] = Field(
         None, description="Angles (Euler, axis-angle, rotation vector) in degrees.", examples=[True]
+    )
+    axes: Omittable[str] = Field(
+        None,
+        description="The coordinate system the numbers are written in (see Axes), when known "
+        "names one.",
+        examples=["unity"],
     )
 
 
@@ -173,7 +193,8 @@ class Match(ResponseModel):
     tolerance: float = Field(description="The largest residual it may have, rad.", examples=[1e-6])
     rotation: Rotation = Field(
         description="The rotation object to send this service (default, active convention) "
-        "that means what the other tool meant, made of the numbers as given.",
+        "that means what the other tool meant, made of the numbers as given, with the axes "
+        "they are written in where the interpretation has them.",
         examples=[{"type": "quaternion", "xyzw": EXAMPLE_NUMBERS}],
     )
     description: str = Field(
