@@ -1,6 +1,7 @@
 """The convention finder on short prints: hit rate and false-match rate by print precision.
 
     PYTHONPATH=. .venv/bin/python benchmarks/finder_precision.py [--poses 8] [--samples 300]
+        [--axes ros] [--precisions "2 decimals" "3 significant"]
 
 For each print precision (2 to 7 decimals, 3 to 7 significant digits), with no
 ``tolerance`` given (the finder's default):
@@ -13,6 +14,10 @@ For each print precision (2 to 7 decimals, 3 to 7 significant digits), with no
   pose": a random reading of another random pose, printed at that precision;
   "uniform": plain random numbers (3 in [-π, π], 4 or 9 in [-1, 1]).
 
+With ``--axes ros`` the known pose is written in ROS's axes and the numbers are
+read in every body system too (8 times the candidates): the false-match rate of
+that larger set, and the hit rate of the readings in ROS's axes.
+
 Also the median and the least margin of the hits (docs/conventions.md, "Which convention is
 it?"), where the finder gives one. Deterministic: the same seeds every run.
 """
@@ -20,6 +25,7 @@ it?"), where the finder gives one. Deterministic: the same seeds every run.
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import statistics
 import sys
 from pathlib import Path
@@ -41,14 +47,18 @@ from tests.printing import all_readings  # noqa: E402
 READINGS = [r for count in COUNTS for r in all_readings(count)]
 
 
+AXES: dict[str, str] = {}  # --axes: the known pose's system, given to the finder
+
+
 def hits(precision: str, poses: int) -> tuple[float, list[float]]:
     """(share of prints matched with the true reading first, the margins of those)."""
     found, margins, total = 0, [], 0
     for pose in random_poses(25, poses):
         known = pose.as_quat(scalar_first=True)
-        for reading in READINGS:
-            numbers = PRECISIONS[precision](quietly_printed(reading, pose))
-            answer = identify(numbers, known=known)
+        for plain in READINGS:
+            numbers = PRECISIONS[precision](quietly_printed(plain, pose))
+            reading = replace(plain, axes=AXES["axes"]) if AXES else plain  # named so
+            answer = identify(numbers, known=known, **AXES)
             total += 1
             if answer.matches and reading in answer.matches[0].readings:
                 found += 1
@@ -63,7 +73,7 @@ def false_matches(precision: str, samples: int) -> tuple[float, float]:
     rates = []
     for family in (other_pose_prints, uniform_numbers):
         matched = sum(
-            bool(identify(numbers, known=known.as_quat(scalar_first=True)).matches)
+            bool(identify(numbers, known=known.as_quat(scalar_first=True), **AXES).matches)
             for numbers, known in family(52, samples, precision)
         )
         rates.append(matched / samples if samples else float("nan"))
@@ -81,7 +91,10 @@ def main() -> None:
         metavar="PRINT",
         help='e.g. "2 decimals" "3 significant" (default: all)',
     )
+    parser.add_argument("--axes", help="the known pose's system: read every system too")
     args = parser.parse_args()
+    if args.axes:
+        AXES["axes"] = args.axes
     print(
         f"{len(READINGS)} readings × {args.poses} poses per precision; "
         f"{args.samples} inputs per family for false matches (3, 4, 9 numbers in turn)"

@@ -23,8 +23,9 @@ README_MAX_LINES = 250
 CONVENTIONS = pages.DOCS / "conventions.md"
 #: Every representation's conventions on one page, short enough to be the spec's description
 #: (with the test each quantitative claim names, the table of what is exact, and the
-#: documented exceptions to correct rounding, and the other tools' coordinate systems).
-CONVENTIONS_MAX_LINES = 800
+#: documented exceptions to correct rounding, the other tools' coordinate systems, and
+#: the finder's reading of short prints and of other axes).
+CONVENTIONS_MAX_LINES = 840
 
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
 HEADING = re.compile(r"^(#{1,6})\s+(.+?)\s*#*\s*$", re.MULTILINE)
