@@ -25,9 +25,9 @@ it?"), where the finder gives one. Deterministic: the same seeds every run.
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 import statistics
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
