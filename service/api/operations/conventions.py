@@ -7,9 +7,16 @@ from typing import Any
 import numpy as np
 
 from ...core import InvalidValueError
-from ...core.identify import MAX_VECTORS, Candidate, Identification, identify
+from ...core.identify import (
+    MAX_VECTORS,
+    TOLERANCE_CEILING,
+    Candidate,
+    Identification,
+    identify,
+)
 from ...core.readings import COUNT_WORDS
 from ...wire.problems import invalid, problem_from_core
+from ..axes import system_of
 from ..endpoint import Operation
 from ..interpretations import description, interpretation, rotation_object
 from ..rotations import Batches, rotation_quaternion
@@ -30,8 +37,9 @@ SECOND_POSE: dict[str, Any] = {
 }
 
 
-#: Ties whose tolerance reaches this (rad) come from coarse numbers, not from symmetry.
-COARSE = 0.1
+#: Ties whose tolerance reaches this (rad) come from coarse numbers (or a given tolerance
+#: as large), not from symmetry: the tolerance beyond which a default one never matches.
+COARSE = TOLERANCE_CEILING
 
 
 def _numbers(value: Any) -> Any:
@@ -124,6 +132,9 @@ def identify_conventions(request: cs.IdentifyRequest, batches: Batches) -> dict[
         )
     known = None
     vectors = None
+    # Known's axes, its numbers kept in them (the working system is the given one): the
+    # numbers are read in every system of that family, and changed into it.
+    axes = None if request.known is None else system_of(request.known)
     if request.known is not None:
         q = rotation_quaternion(request.known, ("known",), False, batches)
         if not isinstance(q, tuple):
@@ -133,7 +144,12 @@ def identify_conventions(request: cs.IdentifyRequest, batches: Batches) -> dict[
         vectors = _vectors(request, batches)
     try:
         found = identify(
-            numbers, request.kind, known=known, vectors=vectors, tolerance=request.tolerance
+            numbers,
+            request.kind,
+            known=known,
+            vectors=vectors,
+            tolerance=request.tolerance,
+            axes=axes,
         )
     except InvalidValueError as error:
         where: tuple[str | int, ...] = ("numbers",)
@@ -142,9 +158,10 @@ def identify_conventions(request: cs.IdentifyRequest, batches: Batches) -> dict[
             where = ("vectors", *(error.path[:1] if single else error.path))
         raise problem_from_core(InvalidValueError(error.reason, where)) from None
     tied = len(found.matches) > 1
-    answer: dict[str, Any] = {
-        "matches": [_match(c, numbers) for c in found.matches],
-        "tied": tied,
+    answer: dict[str, Any] = {"matches": [_match(c, numbers) for c in found.matches], "tied": tied}
+    if found.margin is not None:  # beside tied: how sure, or how tied
+        answer["margin"] = found.margin
+    answer |= {
         "nearest": [_match(c, numbers) for c in found.nearest],
         "hints": found.hints,
         "tried": found.tried,
@@ -162,8 +179,9 @@ OPERATIONS = (
         summary="Identify the conventions of another tool's numbers",
         description="Every interpretation of the numbers (quaternion order and algebra, active or "
         "passive, matrix by rows or columns, 24 Euler conventions, units, axis-angle, rotation "
-        "vectors, MRPs, Gibbs vectors) that reproduces the known pose or the rotated vectors, "
-        "best first, ties said as ties, with the rotation object to send this service.",
+        "vectors, MRPs, Gibbs vectors; with known.axes, in every named coordinate system of its "
+        "family too) that reproduces the known pose or the rotated vectors, best first, ties "
+        "said as ties, with the rotation object to send this service.",
         request=cs.IdentifyRequest,
         response=cs.IdentifyResponse,
         run=identify_conventions,
