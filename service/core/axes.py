@@ -32,6 +32,8 @@ from .unit import precise_multiply
 _BODY = {"F": (1, 0, 0), "B": (-1, 0, 0), "L": (0, 1, 0), "R": (0, -1, 0)}
 _WORLD = {"E": (1, 0, 0), "W": (-1, 0, 0), "N": (0, 1, 0), "S": (0, -1, 0)}
 _VERTICAL = {"U": (0, 0, 1), "D": (0, 0, -1)}
+#: The three pairs of opposite directions of each family: a spelling has one of each.
+LETTER_PAIRS = {"body": ("FB", "LR", "UD"), "world": ("EW", "NS", "UD")}
 _WORDS = {
     "F": "forward",
     "B": "back",

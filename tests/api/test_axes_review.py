@@ -10,6 +10,7 @@ built from the letters' directions, scipy for rotations, mpmath for roundings.
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 import mpmath
@@ -18,6 +19,7 @@ import pytest
 from fastapi.testclient import TestClient
 from scipy.spatial.transform import Rotation
 
+from service.api.schemas.axes import SPELLING_PATTERN
 from service.app import app
 
 DIRECTION = {
@@ -137,14 +139,13 @@ def test_a_half_turn_is_the_plain_answer_moved_bit_for_bit_but_its_sign(client: 
 
 # --- spellings ------------------------------------------------------------------------
 
-SPEC_PATTERN = "^[A-Za-z]{3,7}(/[A-Za-z]{3,7})?$"
-
 
 @pytest.mark.parametrize("spelling", ["\ufb02u", "e\u017fu", " ros ", "ros\n", "ros/\tflu"])
 def test_spellings_outside_the_published_pattern_are_422s(
     client: TestClient, spelling: str
 ) -> None:
-    assert SPEC_PATTERN in json.dumps(app.openapi())
+    assert json.dumps(SPELLING_PATTERN) in json.dumps(app.openapi())
+    assert re.fullmatch(SPELLING_PATTERN, spelling) is None
     body = {"rotation": {"type": "quaternion", "wxyz": [1, 0, 0, 0], "axes": spelling}}
     response = post(client, "convert", body)
     assert response.status_code == 422
@@ -162,13 +163,6 @@ def test_two_names_of_one_system_are_one_system(client: TestClient) -> None:
 # --- identify -------------------------------------------------------------------------
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="identify takes known.axes (validated) and ignores it: its matches' rotations "
-    "do not say the system they are written in, as docs/endpoints.md says an answer's "
-    "rotation does where a system is named (nor is a 422 given: identify is not among "
-    "'what takes none')",
-)
 def test_identify_says_the_axes_of_its_known_rotation(client: TestClient) -> None:
     body = {
         "numbers": [0.7071067811865476, 0, 0, 0.7071067811865476],
@@ -176,7 +170,10 @@ def test_identify_says_the_axes_of_its_known_rotation(client: TestClient) -> Non
                   "intrinsic": True, "axes": "unity"},
     }  # fmt: skip
     response = client.post("/v1/conventions/identify", json=body)
-    assert response.status_code in (200, 422), response.text
-    if response.status_code == 200:
-        (match,) = response.json()["matches"]
-        assert match["rotation"].get("axes") == "unity"
+    assert response.status_code == 200, response.text
+    found = response.json()
+    # A quarter turn about one axis is many readings at once: the true one first, the
+    # others tied with it (said so, with a pose that tells them apart).
+    first = found["matches"][0]
+    assert first["rotation"]["axes"] == first["interpretation"]["axes"] == "unity"
+    assert found["tied"] and "second_pose" in found

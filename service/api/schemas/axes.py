@@ -3,6 +3,7 @@ are written in (docs/conventions.md, "Coordinate systems of other tools")."""
 
 from __future__ import annotations
 
+from itertools import permutations
 from typing import Annotated
 
 from pydantic import AfterValidator, Field
@@ -22,6 +23,28 @@ AXES_DESCRIPTION = (
 )
 
 
+def _either_case(letters: str) -> str:
+    return "".join(f"[{c.upper()}{c.lower()}]" for c in letters)
+
+
+def _spelling_pattern() -> str:
+    """A regular expression of every spelling of one system: a name in any case, or
+    one letter of each pair of a family in any order. Two of them, target/source, also
+    match; that they share a hand is the service's check (422), not the pattern's."""
+    names = [_either_case(name) for name in sorted(core.axes.NAMED)]
+    letters = [
+        "".join(f"[{pair.upper()}{pair.lower()}]" for pair in order)
+        for pairs in core.axes.LETTER_PAIRS.values()
+        for order in permutations(pairs)
+    ]
+    one = "(?:" + "|".join(names + letters) + ")"
+    return f"^{one}(?:/{one})?$"
+
+
+#: The spec's pattern of ``Axes``.
+SPELLING_PATTERN = _spelling_pattern()
+
+
 def _system_name(spelling: str) -> str:
     try:
         return core.axes.rotation_axes(spelling).name
@@ -38,7 +61,7 @@ Axes = TypeAliasType(
         Field(
             description=AXES_DESCRIPTION,
             examples=["opencv"],
-            json_schema_extra={"pattern": "^[A-Za-z]{3,7}(/[A-Za-z]{3,7})?$"},
+            json_schema_extra={"pattern": SPELLING_PATTERN},
         ),
     ],
 )
