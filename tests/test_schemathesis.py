@@ -17,7 +17,9 @@ valid and invalid data), and all its checks but one:
 out, because the contract has rules no JSON Schema can state, and so the
 spec cannot carry them: an axis or a quaternion of norm below 1e-12, a matrix
 that is not a rotation to 1e-6, a determinant <= 0, one Euler angle per
-letter of the sequence, batched inputs of one request with the same N,
+letter of the sequence, batched inputs of one request with the same N, the
+coordinate systems one request names (``axes``) of one family, body or world,
+and of one system each in a composition,
 results that overflow float64 (exp of [1000, 0, 0, 0]), the zero quaternion's
 inverse and log. schemathesis finds those at once and rightly gets a 422
 (run this command with that check included to see them). What the schema can
@@ -25,13 +27,18 @@ state, it does: exactly one of wxyz or xyzw (minProperties/maxProperties),
 the Euler sequence letters (a pattern), fixed lengths, no unknown fields.
 
 One warning is expected, for the binary forms (``/v1/rotations/convert/npy``, ...)
-alone: "Schema validation mismatch" (``validation_mismatch``, "operations mostly
-rejected generated data"). Their body is a .npy or .npz file, which no JSON Schema
-describes (it is ``format: binary``), and their ``Rotation-Request`` header a JSON
-object in a string, so nearly every generated request is rightly a 400. Every check
-runs on them all the same. Only the report is read for it: schemathesis 4.32 takes a
-per-operation ``warnings`` setting into account when it decides to warn, but not when
-it records the warning, so the binary forms cannot be left out in its configuration.
+and :data:`CROSS_FIELD` alone: "Schema validation mismatch" (``validation_mismatch``,
+"operations mostly rejected generated data"). A binary form's body is a .npy or .npz
+file, which no JSON Schema describes (it is ``format: binary``), and its
+``Rotation-Request`` header a JSON object in a string, so nearly every generated
+request is rightly a 400. A composition's generated requests mostly name ``axes``
+where the rules across its rotations refuse them (``output.axes`` with no rotation
+naming a system, a body's system beside the world's, an attitude), rightly a 422 at
+the ``axes``; an identification's mostly give both ``known`` and ``vectors``, of
+which it takes exactly one. Every check runs on them all the same. Only the report is
+read for it: schemathesis 4.32 takes a per-operation ``warnings`` setting into
+account when it decides to warn, but not when it records the warning, so the binary
+forms cannot be left out in its configuration.
 """
 
 from __future__ import annotations
@@ -76,6 +83,11 @@ def schemathesis_command(base_url: str) -> list[str]:
     ]
 
 
+#: JSON operations whose generated requests are mostly refused by rules across their
+#: rotation objects (see the module docstring).
+CROSS_FIELD = frozenset({"POST /v1/rotations/compose", "POST /v1/conventions/identify"})
+
+
 def binary_forms_mismatch_only(output: str) -> bool:
     """Whether the run passed every test case and its one warning is the validation
     mismatch of binary forms alone (see the module docstring)."""
@@ -93,7 +105,10 @@ def binary_forms_mismatch_only(output: str) -> bool:
         lines[0].startswith("Schema validation mismatch: ")
         and len(lines) == len(listed) + 2  # the heading, the operations, the 💡 hint
         and bool(listed)
-        and all(re.fullmatch(r"POST /v1/\S+/npy", operation) for operation in listed)
+        and all(
+            re.fullmatch(r"POST /v1/\S+/npy", operation) or operation in CROSS_FIELD
+            for operation in listed
+        )
         and len(summary_warnings) == 1
         and summary_warnings[0].startswith("Schema validation mismatch")
     )
