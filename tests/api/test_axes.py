@@ -17,7 +17,7 @@ import mpmath
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
@@ -225,6 +225,7 @@ def test_a_px4_heading_is_rosss_yaw_90_minus_it_exactly(client: Any, heading: in
 
 @settings(max_examples=200, deadline=None)
 @given(q=unit_quaternions())
+@example(q=np.array([0.5, -0.5, 0.5, -0.5]))  # a half turn whose w and x are 0
 def test_an_attitude_of_two_systems_is_rounded_once(client: Any, q: Any) -> None:
     """ned/frd to enu/flu: R' = P_t R P_sᵀ, against mpmath at 40 digits, from the input
     numbers (normalised there too), within half a unit of each component and 2⁻¹⁰⁴ (the
@@ -241,9 +242,13 @@ def test_an_attitude_of_two_systems_is_rounded_once(client: Any, q: Any) -> None
         ws, xs, ys, zs = w, x, -y, -z
         h = mpmath.sqrt(mpmath.mpf(1) / 2)
         exact = [h * (ws - zs), h * (xs - ys), h * (ys + xs), h * (zs + ws)]
-        if exact[0] < 0 or (exact[0] == 0 and exact[1] < 0):
-            exact = [-e for e in exact]
     got = quaternion_answer(answer)
+    # The canonical sign (w >= 0) is the service's to choose where w rounds to 0.
+    if sum(abs(mpmath.mpf(float(g)) + e) for g, e in zip(got, exact, strict=True)) < sum(
+        abs(mpmath.mpf(float(g)) - e) for g, e in zip(got, exact, strict=True)
+    ):
+        exact = [-e for e in exact]
+    assert got[0] >= 0
     for component, e in zip(got, exact, strict=True):
         bound = 0.5 * np.spacing(abs(float(e))) + 2.0**-104
         assert abs(mpmath.mpf(float(component)) - e) <= bound
