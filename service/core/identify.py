@@ -59,10 +59,11 @@ __all__ = [
 #: The smallest default tolerance, rad: the rounding of 6 or 7 printed digits.
 TOLERANCE_FLOOR = 1e-6
 #: A reading whose rounding alone can move its rotation further than this (rad) is too
-#: coarse to tell from chance (a ball of 0.1 rad holds 5e-5 of all rotations; of the
-#: true readings of prints with 2 decimals or 3 significant digits, the largest
-#: needs about 0.03): it matches only under a given ``tolerance``.
-TOLERANCE_CEILING = 0.1
+#: coarse to tell from chance (a ball of 0.05 rad holds 7e-6 of all rotations, and a
+#: finder reading every named system tries 800 candidates; of the true readings of
+#: prints with 2 decimals or 3 significant digits, the largest, MRPs of 2 decimals
+#: near the identity, need 0.035): it matches only under a given ``tolerance``.
+TOLERANCE_CEILING = 0.05
 #: The shortest prints read without a tolerance: at least this many decimals, or at
 #: least SHORTEST_SIGNIFICANT significant digits (whichever allows more rounding).
 #: Fewer would read 1, 0, 0, 0 as anything within 0.5 of it; shorter prints need

@@ -105,3 +105,26 @@ def test_degrees_read_as_radians_are_too_coarse_to_match_without_tolerance() -> 
     assert found.matches == [] and "too coarse" in found.hints[0]
     given = identify(numbers, kind="euler", known=known, tolerance=0.1)
     assert given.matches[0].residual < 1e-15
+
+
+def test_a_chance_fit_beyond_the_ceiling_does_not_match() -> None:
+    # A seeded sample's one false match before the ceiling was lowered to 0.05 rad: an
+    # axis-angle in degrees of another pose, read as radians in glTF's axes (49.5 rad
+    # printed to 3 significant digits: 0.05 rad of rounding), fit by chance within it.
+    numbers = np.array([49.5, -0.923, -0.0947, -0.372])
+    known = np.array([0.9246096403126378, 0.15341498537216466, 0.3468749457350749,
+                      0.035194137657880396])  # fmt: skip
+    found = identify(numbers, known=known, axes="ros")
+    assert found.matches == []
+    assert found.nearest[0].residual < found.nearest[0].tolerance  # it would fit, but
+    assert found.nearest[0].tolerance > TOLERANCE_CEILING  # is too coarse to say so
+
+
+def test_the_coarsest_true_reading_stays_below_the_ceiling() -> None:
+    # MRPs printed with 2 decimals near the identity: 4 |δ| / (1 + |p|²) with |δ| = √3 ×
+    # 0.005, the largest rounding any reading of a 2-decimal print has.
+    known = Rotation.from_rotvec([0.04, -0.03, 0.05])
+    numbers = np.round(known.as_mrp(), 2)
+    found = identify(numbers, known=known.as_quat(scalar_first=True))
+    assert found.matches and found.matches[0].readings[0].kind == "mrp"
+    assert 0.03 < found.matches[0].tolerance < TOLERANCE_CEILING

@@ -117,7 +117,7 @@ class IdentifyRequest(StrictModel):
         "larger of 1e-6 and how far rounding the numbers to their printed digits can move it "
         "(the print's precision read from the numbers: the most decimals and the most "
         "significant digits any of them shows, at least 2 decimals or 3 significant digits); "
-        "an interpretation whose rounding reaches beyond 0.1 rad is too coarse to match.",
+        "an interpretation whose rounding reaches beyond 0.05 rad is too coarse to match.",
         examples=[1e-6],
     )
 
