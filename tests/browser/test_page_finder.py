@@ -85,6 +85,12 @@ def test_the_finder_proposes_the_services_readings(
     assert "xyzw" in orders, orders
     summary = browser.js("return document.getElementById('finder-summary').textContent")
     assert f"{result['tried']} tried" in summary
+    if not result["tied"]:  # how sure: the service's margin, as the page writes numbers
+        margin = browser.js(
+            "return document.getElementById('finder-summary').textContent"
+            ".match(/misses by (\\S+) times/)[1]"
+        )
+        assert float(margin) == result["margin"]
     residuals = browser.js(
         "return [...document.querySelectorAll('#finder-matches li .residual')]"
         ".map((e) => e.textContent)"

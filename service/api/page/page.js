@@ -879,6 +879,10 @@
       `(of ${result.tried} tried).`,
     ];
     if (result.tied) parts.push("These numbers cannot tell the readings apart.");
+    else if (matches.length && typeof result.margin === "number") {
+      // The service's margin: how many tolerances away the next reading misses.
+      parts.push(`The next reading misses by ${show(result.margin)} times its tolerance.`);
+    }
     if (result.advice) parts.push(result.advice);
     // Hints as a list (the service's) or one string.
     parts.push(...[].concat(result.hints || [], result.hint || []));
