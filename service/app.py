@@ -79,6 +79,7 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
         min_upload_rate=settings.min_upload_rate,
         upload_grace=settings.upload_grace,
         max_inflight_bytes=settings.max_inflight_bytes,
+        request_timeout=settings.request_timeout or None,
     )
     application.state.limits = limits
     application.state.ready = False

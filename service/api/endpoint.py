@@ -12,7 +12,11 @@ around ``run`` is the same for all (:func:`handle`):
 2. the body is read as it streams in, within the limits (413, 408, 503);
 3. it is validated by the request model (:mod:`.validation`: 400, 422);
 4. ``run`` computes the answer (core errors are 422s pointing into the
-   request; lists over the batch limit 413s);
+   request; lists over the batch limit 413s); the work, from the end of the
+   upload to the end of the answer, is bounded by ``request_timeout``
+   (:class:`~service.core.deadline.Deadline`, checked at the work's steps: a
+   422 "Work limit exceeded" past it, or the answer cut short once its status
+   is sent);
 5. the answer is written as JSON, or as ``.npy`` where the operation has a
    binary answer and ``Accept`` asks for it.
 
@@ -34,6 +38,7 @@ from starlette.concurrency import run_in_threadpool
 from starlette.requests import ClientDisconnect, Request
 from starlette.responses import Response
 
+from ..core.deadline import Deadline, DeadlineExceededError, check
 from ..wire import npy
 from ..wire.body import (
     JSON_MEDIA_TYPE,
@@ -74,6 +79,8 @@ class Limits:
     min_upload_rate: float = 0.0
     upload_grace: float = 0.0
     max_inflight_bytes: int | None = None  # None: max_body_bytes, one body at a time
+    #: Seconds from a body's end to its answer's (ROTATION_REQUEST_TIMEOUT); None: unbounded.
+    request_timeout: float | None = None
     held: HeldBytes = field(init=False, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -206,6 +213,10 @@ async def _answer(
     # What the work reads: the body, and a binary request's header (parsed whole).
     size = len(held[0]) + (len(fields or b"") if binary_in else 0)
 
+    # From the end of the upload: what the client waits for the service alone.
+    timeout = limits.request_timeout
+    deadline = Deadline(timeout) if timeout else None
+
     def work() -> Response:
         # Overflow in a result is caught and reported (422), not warned about.
         with np.errstate(all="ignore"):
@@ -214,26 +225,46 @@ async def _answer(
                 assert binary is not None
                 parsed = parse_binary(operation.request, binary, data, fields, body_pointer)
             else:
-                parsed = parse(operation.request, data, limits.max_batch)
+                parsed = parse(operation.request, data, limits.max_batch, deadline)
             del data
             axes = request_axes(
                 parsed, swap=operation.axes_swap, one_system=operation.axes_of_one_system
             )
-            batches = Batches(limits.max_batch, axes)
+            batches = Batches(limits.max_batch, axes, deadline)
             content = operation.run(parsed, batches)
             del parsed
             if batches.size is not None:
                 # For the metrics (service.runtime.metrics reads the scope's state).
                 request.state.batch_size = batches.size
+            check(deadline)  # the work's last step before its answer is written
             if binary_out is not None:
                 assert binary is not None
                 answer = binary.answer(content)
-                return npy_response(answer, binary_out, answer_headers)
-            return json_response(content, answer_headers, large=size > LARGE_BODY_BYTES)
+                return npy_response(answer, binary_out, answer_headers, deadline)
+            large = size > LARGE_BODY_BYTES
+            return json_response(content, answer_headers, large=large, deadline=deadline)
 
-    if size <= LARGE_BODY_BYTES:
-        return work()
-    return await run_in_threadpool(work)
+    try:
+        if size <= LARGE_BODY_BYTES:
+            return work()
+        return await run_in_threadpool(work)
+    except DeadlineExceededError as exceeded:
+        seconds = exceeded.seconds
+    # Raised here, past the handler: the work's frames (its traceback) and all they held
+    # (the body, its columns, the results) are let go before the answer is sent.
+    raise deadline_problem(seconds)
+
+
+def deadline_problem(seconds: float) -> ProblemError:
+    """The answer to a request whose work ran past ROTATION_REQUEST_TIMEOUT: a 422, the
+    request's own cost (docs/errors.md says why not a 503 or a 504)."""
+    detail = (
+        f"the request's work took longer than ROTATION_REQUEST_TIMEOUT ({seconds:g} s) "
+        "allows; send it in smaller requests"
+    )
+    return ProblemError(
+        422, detail, [{"pointer": "", "detail": detail}], title="Work limit exceeded"
+    )
 
 
 def _endpoint(operation: Operation) -> Callable[[Request], Any]:

@@ -28,8 +28,9 @@ import numpy as np
 from pydantic import BaseModel
 
 from .. import core
-from ..core import InvalidValueError
+from ..core import Deadline, InvalidValueError
 from ..core.arrays import FloatArray
+from ..core.deadline import check
 from ..wire.problems import Path, ProblemError, invalid, problem_from_core, too_many_items
 from .axes import NO_AXES, RequestAxes, system_of
 from .list_columns import ListColumns, is_batched, kind_of
@@ -53,10 +54,15 @@ class Batches:
     Raises 413 for a list over ``max_batch`` and 422 when a batched input
     disagrees with the first one on N (singles broadcast; a batch of one is
     still a batch). Each check is O(1), however many inputs a request has.
+    It also carries the request's ``deadline``, for the operations to hand the
+    core's long loops.
     """
 
-    def __init__(self, max_batch: int, axes: RequestAxes = NO_AXES) -> None:
+    def __init__(
+        self, max_batch: int, axes: RequestAxes = NO_AXES, deadline: Deadline | None = None
+    ) -> None:
         self.max_batch = max_batch
+        self.deadline = deadline
         #: The systems the request's numbers are written in, and its answer's.
         self.axes = axes
         self._first: tuple[Path, int] | None = None
@@ -117,6 +123,7 @@ def precise(q: Any) -> Any:
 def rotation_precise(rotation: BaseModel, path: Path, passive: bool, batches: Batches) -> Any:
     """The precise unit quaternion(s) of one rotation object found at ``path``: 4 pairs
     of floats for a single rotation, an ``(N, 4, 2)`` array for a batch."""
+    check(batches.deadline)  # a list of batched rotations is converted one by one
     for name, _ in array_fields(type(rotation)):
         batches.record((*path, name), getattr(rotation, name))
     run = MANY if is_batched(rotation) else ONE
@@ -157,6 +164,7 @@ def rotation_quaternions(
     }
     singles = np.empty((len(rotations), 4, 2))
     for (group, members), place in zip(kinds, places, strict=True):
+        check(batches.deadline)  # a kind is one vectorised conversion of its items
         q = _group_quaternions(group, members, path, passive)
         singles[place] = batches.axes.rotation(q, system_of(group))
     n = batches.size

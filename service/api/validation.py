@@ -23,6 +23,7 @@ from typing import Any, get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, TypeAdapter, ValidationError
 
+from ..core import Deadline
 from ..wire.json_arrays import ArrayField
 from ..wire.json_items import RawItems, load_group
 from ..wire.json_outline import CONTEXT_KEY, ListField, outline
@@ -115,11 +116,18 @@ def models_in(annotation: Any) -> list[type[BaseModel]]:
     return [model for argument in get_args(annotation) for model in models_in(argument)]
 
 
-def parse(model: type[BaseModel], body: bytes | bytearray, max_items: int) -> Any:
+def parse(
+    model: type[BaseModel],
+    body: bytes | bytearray,
+    max_items: int,
+    deadline: Deadline | None = None,
+) -> Any:
     """Validate ``body`` against ``model``; 400, 413 or 422 as a ProblemError. A list longer
-    than ``max_items`` is 413 when a large body is read; the operations check the rest."""
+    than ``max_items`` is 413 when a large body is read; the operations check the rest.
+    A large body's lists and batches are read a group at a time, ``deadline`` checked at
+    each (:class:`~service.wire.json_items.RawItems`)."""
     if len(body) > LARGE_BODY_BYTES:
-        return _parse_large(model, body, max_items)
+        return _parse_large(model, body, max_items, deadline)
     if may_break_rules(body):
         try:
             strict_load(body)
@@ -131,9 +139,12 @@ def parse(model: type[BaseModel], body: bytes | bytearray, max_items: int) -> An
         raise problem_from_validation(error, bytes(body)) from None
 
 
-def _parse_large(model: type[BaseModel], body: bytes | bytearray, max_items: int) -> Any:
+def _parse_large(
+    model: type[BaseModel], body: bytes | bytearray, max_items: int, deadline: Deadline | None
+) -> Any:
     lists = list_fields(model)
-    found = outline(body, batch_fields(model), [ListField(path) for path in lists], max_items)
+    fields = batch_fields(model)
+    found = outline(body, fields, [ListField(path) for path in lists], max_items, deadline)
     if may_break_rules(found.text):
         try:
             strict_load(found.text)

@@ -13,7 +13,8 @@ degrees, double-double arithmetic), :mod:`.arrays` (checked input, batches)
 and :mod:`.errors`.
 
 Every function raises :class:`InvalidValueError` (and nothing else) for input
-values it cannot accept.
+values it cannot accept; work given a :class:`Deadline` raises
+:class:`DeadlineExceededError` past it (:mod:`.deadline`).
 """
 
 from . import axes, quaternion
@@ -48,6 +49,7 @@ from .davenport import (
     precise_from_davenport,
     quaternion_from_davenport,
 )
+from .deadline import Deadline, DeadlineExceededError
 from .errors import InvalidValueError
 from .euler import (
     FROM_EULER,
@@ -90,6 +92,8 @@ __all__ = [
     "FROM_EULER",
     "TO_DAVENPORT",
     "TO_EULER",
+    "Deadline",
+    "DeadlineExceededError",
     "InvalidValueError",
     "apply",
     "apply_one",

@@ -26,6 +26,7 @@ import numpy as np
 
 from .arrays import FloatArray
 from .axis_angle import fast_rotation_vector_from_quaternion
+from .deadline import Deadline, check
 from .errors import InvalidValueError
 from .geodesic import distance
 from .quaternion import conjugate, multiply, vector_norm
@@ -65,11 +66,18 @@ class Mean:
     max: float
 
 
-def mean(q: FloatArray, weights: FloatArray, *, method: str = "chordal") -> Mean:
+def mean(
+    q: FloatArray,
+    weights: FloatArray,
+    *,
+    method: str = "chordal",
+    deadline: Deadline | None = None,
+) -> Mean:
     """The mean of unit quaternions ``(N, 4)``, N >= 1, with ``weights`` ``(N,)`` >= 0,
     not all 0 (:func:`.arrays.checked_weights`); ``method`` chordal or geodesic.
 
-    :class:`InvalidValueError` when the geodesic iteration does not converge.
+    :class:`InvalidValueError` when the geodesic iteration does not converge;
+    :class:`~.deadline.DeadlineExceededError` past ``deadline`` (checked each iteration).
     """
     positive = np.flatnonzero(weights > 0)
     if len(positive) == 1:  # one rotation counts: it is its mean, bit for bit
@@ -78,7 +86,7 @@ def mean(q: FloatArray, weights: FloatArray, *, method: str = "chordal") -> Mean
     m, tied = _chordal(q, weights)
     iterations = 0
     if method == "geodesic":
-        m, iterations = _geodesic(q, weights, m)
+        m, iterations = _geodesic(q, weights, m, deadline)
     distances = distance(m, q)
     total = float(np.sum(weights))
     rms = float(np.sqrt(np.dot(weights, distances * distances) / total))
@@ -95,13 +103,17 @@ def _chordal(q: FloatArray, weights: FloatArray) -> tuple[FloatArray, bool]:
     return np.asarray(vectors[:, 3]), tied
 
 
-def _geodesic(q: FloatArray, weights: FloatArray, start: FloatArray) -> tuple[FloatArray, int]:
+def _geodesic(
+    q: FloatArray, weights: FloatArray, start: FloatArray, deadline: Deadline | None = None
+) -> tuple[FloatArray, int]:
     """The Karcher mean by the fixed-point iteration from ``start``, and its step count."""
     m = start
     share = weights / np.sum(weights)
     previous = np.inf
     sizes: list[float] = []
     for iteration in range(1, MAX_ITERATIONS + 1):
+        # An iteration is a pass over all N (30 ms for a million): a check costs nothing.
+        check(deadline)
         # Each rotation seen from m (body frame), the short way: m⁻¹ qᵢ as a rotation vector.
         logs = fast_rotation_vector_from_quaternion(canonical(multiply(conjugate(m), q)))
         step = share @ logs

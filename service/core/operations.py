@@ -18,6 +18,7 @@ from . import doubledouble as dd
 from .angles import sincos
 from .arrays import FloatArray
 from .axis_angle import precise_axis_and_angle
+from .deadline import Deadline, check
 from .doubledouble import DD
 from .errors import InvalidValueError
 from .kernels import ARRAYS, kernel
@@ -42,14 +43,18 @@ def _renormalised(xp: Any, q: tuple[DD, ...]) -> tuple[DD, ...]:
     return precise_unit(xp, q)
 
 
-def precise_compose(rotations: FloatArray, *, intrinsic: bool = False) -> FloatArray:
+def precise_compose(
+    rotations: FloatArray, *, intrinsic: bool = False, deadline: Deadline | None = None
+) -> FloatArray:
     """Precise unit quaternion of R1 then R2 … then Rn; ``rotations`` is precise,
     ``(n, ..., 4, 2)``. Reduced pairwise in double-double (O(log n) vectorised steps,
-    rounding growth logarithmic in n), normalised again at the end."""
+    rounding growth logarithmic in n, ``deadline`` checked at each), normalised again
+    at the end."""
     stack = np.asarray(rotations)
     if not intrinsic:
         stack = stack[::-1]
     while stack.shape[0] > 1:
+        check(deadline)
         odd = stack.shape[0] % 2
         even = stack.shape[0] - odd
         paired = precise_multiply(stack[0:even:2], stack[1::2])

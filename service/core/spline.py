@@ -73,6 +73,7 @@ import numpy as np
 from .arrays import FloatArray
 from .axis_angle import fast_rotation_vector_from_quaternion
 from .block_tridiagonal import solve_block_tridiagonal
+from .deadline import Deadline, check
 from .errors import InvalidValueError
 from .motion import at_keyframes, relative, segments
 from .quaternion import multiply
@@ -165,13 +166,19 @@ class _NotSolvedError(Exception):
 
 
 def _newton(
-    conditions: _Conditions, x: FloatArray, s: float, scale: float, budget: int
+    conditions: _Conditions,
+    x: FloatArray,
+    s: float,
+    scale: float,
+    budget: int,
+    deadline: Deadline | None = None,
 ) -> tuple[FloatArray, int, bool]:
     """(x, solves used, solved) of Newton's method at s from x, corrections measured
     relative to the largest rate (and ``scale``, the end rates')."""
     tolerance = CONVERGED if s == 1.0 else STAGE_TOLERANCE
     last = np.inf
     for used in range(1, budget + 1):
+        check(deadline)  # a solve is a pass over all the knots: the natural step
         try:
             step = conditions.newton_step(x, s)
         except np.linalg.LinAlgError:
@@ -191,7 +198,9 @@ def _newton(
     return x, budget, False
 
 
-def _continued(conditions: _Conditions, scale: float) -> tuple[FloatArray, int]:
+def _continued(
+    conditions: _Conditions, scale: float, deadline: Deadline | None = None
+) -> tuple[FloatArray, int]:
     """(x, solves) at s = 1, continued from s = 0; :class:`_NotSolvedError` with the s reached."""
     x = conditions.linear()
     solves = 1
@@ -202,7 +211,9 @@ def _continued(conditions: _Conditions, scale: float) -> tuple[FloatArray, int]:
         guess = x
         if previous is not None:  # along the secant through the last two solutions
             guess = x + (target - s) / (s - previous[0]) * (x - previous[1])
-        y, used, solved = _newton(conditions, guess, target, scale, MAX_ITERATIONS - solves)
+        y, used, solved = _newton(
+            conditions, guess, target, scale, MAX_ITERATIONS - solves, deadline
+        )
         solves += used
         if solved and target == 1.0:
             return y, solves
@@ -272,12 +283,13 @@ class Spline:
         return rates_of(p, dp), rates_of(p, ddp) + quadratic_term(p, dp)
 
 
-def fit(keyframes: FloatArray, times: FloatArray) -> Spline:
+def fit(keyframes: FloatArray, times: FloatArray, deadline: Deadline | None = None) -> Spline:
     """The C² spline through unit quaternions ``keyframes`` at ``times`` (checked).
 
     :class:`InvalidValueError` where it cannot be fitted, its path starting with the
     argument to blame: ``("times", i)`` for a step float64 cannot hold, else
-    ``("keyframes",)``."""
+    ``("keyframes",)``; :class:`~.deadline.DeadlineExceededError` past ``deadline``
+    (checked each solve)."""
     turn = fast_rotation_vector_from_quaternion(canonical(relative(keyframes, frame="body")))
     unit = time_unit(times)
     with np.errstate(all="ignore"):  # steps beyond float64 over the unit: refused below
@@ -298,7 +310,7 @@ def fit(keyframes: FloatArray, times: FloatArray) -> Spline:
         scale = float(np.abs(segment_rates[[0, -1]]).max())
         try:
             with np.errstate(all="ignore"):  # a correction that overflows fails its stage
-                knots, iterations = _continued(conditions, scale)
+                knots, iterations = _continued(conditions, scale, deadline)
         except _NotSolvedError as unsolved:
             raise InvalidValueError(
                 f"the cubic spline's C² conditions were not solved in {MAX_ITERATIONS} Newton "

@@ -110,6 +110,15 @@ class Settings(BaseSettings):
         "that would pass it is 503 with Retry-After, and the connection is closed. At "
         "least ROTATION_MAX_BODY_BYTES.",
     )
+    request_timeout: float = Field(
+        60.0,
+        ge=0,
+        le=86400,
+        description="Seconds of wall time a request's work may take, from the end of its "
+        "upload to the end of its answer: parsing, validation, computation and writing "
+        "(ROTATION_REQUEST_TIMEOUT); past it the answer is 422 (Work limit exceeded), or, "
+        "once a streamed answer has begun, the answer is cut short. 0: no limit.",
+    )
     # Connections (hostile load)
     header_timeout: float = Field(
         10.0,

@@ -14,6 +14,7 @@ from typing import Any
 import orjson
 
 from ..core.arrays import FloatArray
+from ..core.deadline import Deadline, check
 from .json_rules import MalformedJSONError, has_long_number, strict_load
 from .json_structure import Extent
 from .problems import Path, ProblemError
@@ -54,13 +55,19 @@ class RawItems:
     #: A batch's clean first items, already parsed, and where the rest starts.
     clean: FloatArray | None = None
     resume: int | None = None
+    #: The request's deadline, checked as its groups are read (none: unbounded).
+    deadline: Deadline | None = None
 
     def groups(self) -> Iterator[tuple[int, int]]:
-        """Spans of whole items, in order (after the clean ones)."""
+        """Spans of whole items, in order (after the clean ones), ``deadline`` checked
+        before each: a group is the natural step of reading a list (a few ms of work)."""
         resume = self.resume or 0
-        # A group ending where the rest starts is an empty last item ("[1, 2,]"): kept, so
-        # that reading it says so.
-        return ((max(a, resume), b) for a, b in self.place.groups() if b >= resume)
+        for start, stop in self.place.groups():
+            # A group ending where the rest starts is an empty last item ("[1, 2,]"): kept,
+            # so that reading it says so.
+            if stop >= resume:
+                check(self.deadline)
+                yield max(start, resume), stop
 
     def group_values(self) -> Iterator[list[Any]]:
         """Each group's items, parsed (orjson, or the strict parser for what orjson

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import orjson
 
 from ..core.arrays import FloatArray
+from ..core.deadline import Deadline
 from .json_arrays import ArrayField, batch_array, clean_batch_end
 from .json_items import RawItems, load_group
 from .json_rules import MAX_DEPTH, MalformedJSONError
@@ -133,8 +134,10 @@ class _Walk:
         batches: Sequence[ArrayField],
         lists: Sequence[ListField],
         max_items: int,
+        deadline: Deadline | None = None,
     ) -> None:
         self.body = body
+        self.deadline = deadline
         self.batch_at = {batch.path: batch for batch in batches}
         self.list_at = {item.path for item in lists}
         self.max_items = max_items
@@ -256,7 +259,7 @@ class _Walk:
     def _extent(self, start: int, levels: int) -> Extent:
         """The extent of the array at ``start``, ``levels`` deep; 400 if it never closes or
         nests too deep."""
-        place = extent(self.body, start)
+        place = extent(self.body, start, deadline=self.deadline)
         if place is None:
             raise _not_json(start, "this array is never closed")
         if levels + place.depth > MAX_DEPTH:
@@ -287,9 +290,9 @@ class _Walk:
         if batch is not None and clean is None and items <= KEPT_ITEMS:
             return None  # not a batch, and short: one item, or a fault the model describes
         self._count(path, items)
-        raw = RawItems(self.body, place, path)
+        raw = RawItems(self.body, place, path, deadline=self.deadline)
         if batch is not None and clean is not None and len(clean.clean):
-            raw = RawItems(self.body, place, path, clean.clean, clean.resume)
+            raw = RawItems(self.body, place, path, clean.clean, clean.resume, self.deadline)
         self._replace(start, place.end, raw, is_list=batch is None)
         return place.end
 
@@ -313,7 +316,7 @@ class _Walk:
         model finds the request invalid from what is kept: the rest is not read (unless a
         later duplicate key shadows it, see :meth:`_shadow`)."""
         comma = self.body.rindex(b",", frame.start, start)  # the one before this item
-        place = extent(self.body, comma + 1, inside=True)
+        place = extent(self.body, comma + 1, inside=True, deadline=self.deadline)
         if place is None:
             raise _not_json(frame.start, "this array is never closed")
         if levels - 1 + place.depth > MAX_DEPTH:
@@ -351,7 +354,9 @@ def outline(
     batches: Sequence[ArrayField],
     lists: Sequence[ListField],
     max_items: int,
+    deadline: Deadline | None = None,
 ) -> Outline:
     """The outline of ``body`` (see the module docstring), or a ProblemError (400, 413,
-    422) for what the walk finds on its way."""
-    return _Walk(body, batches, lists, max_items).run()
+    422) for what the walk finds on its way; ``deadline`` is checked as the body is
+    scanned and handed to the lists and batches cut out, read later a group at a time."""
+    return _Walk(body, batches, lists, max_items, deadline).run()

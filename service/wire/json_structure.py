@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.deadline import Deadline, check
+
 _QUOTE, _BACKSLASH, _COMMA = 0x22, 0x5C, 0x2C
 _STEP = np.zeros(256, dtype=np.int8)
 _STEP[[ord("["), ord("{")]] = 1
@@ -68,14 +70,19 @@ class Extent:
 
 
 def extent(
-    text: bytes | bytearray, start: int, group_bytes: int | None = None, inside: bool = False
+    text: bytes | bytearray,
+    start: int,
+    group_bytes: int | None = None,
+    inside: bool = False,
+    deadline: Deadline | None = None,
 ) -> Extent | None:
     """The extent of the array or object opening at ``text[start]``, its cuts about
     ``group_bytes`` (GROUP_BYTES) apart; None if it never closes (the text is not JSON).
 
     With ``inside``, ``start`` is a place inside a container, at its first level and
     outside strings (just after one of its commas): the rest of it is scanned, and the
-    extent's first group starts there.
+    extent's first group starts there. ``deadline`` is checked before each window (a
+    MiB at most, a few ms of numpy).
     """
     group_bytes = group_bytes or GROUP_BYTES
     depth = 1 if inside else 0  # the nesting level before the window
@@ -88,6 +95,7 @@ def extent(
     view = memoryview(text)
     window, size = start, FIRST_WINDOW_BYTES  # small values are scanned in a small window
     while window < len(text):
+        check(deadline)
         stop = min(window + min(size, WINDOW_BYTES), len(text))
         data = np.frombuffer(view[window:stop], dtype=np.uint8)
         outside, in_string_after = _outside_strings(

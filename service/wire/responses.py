@@ -11,11 +11,13 @@ import re
 from collections.abc import Iterable, Iterator
 from typing import Any, Protocol
 
+import anyio
 import numpy as np
 import orjson
 from starlette.responses import Response
 from starlette.types import Receive, Scope, Send
 
+from ..core.deadline import Deadline, DeadlineExceededError, check
 from . import npy
 from .body import JSON_MEDIA_TYPE
 from .problems import ProblemError
@@ -100,8 +102,10 @@ class PiecesResponse(Response):
         media_type: str,
         headers: dict[str, str],
         length: int | None = None,
+        deadline: Deadline | None = None,
     ) -> None:
         self.parts = parts
+        self.deadline = deadline
         self.status_code = 200
         self.media_type = media_type
         self.background = None
@@ -114,16 +118,33 @@ class PiecesResponse(Response):
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         await send({"type": "http.response.start", "status": 200, "headers": self.raw_headers})
+        if self.deadline is None:
+            await self._send_parts(send)
+        else:
+            # A client that stops reading holds a send (flow control) past any check: the
+            # sends are cancelled at the deadline too, not only the pieces' computing.
+            with anyio.move_on_after(self.deadline.remaining()) as waiting:
+                await self._send_parts(send)
+            if waiting.cancelled_caught:
+                raise DeadlineExceededError(self.deadline.seconds)
+        await send({"type": "http.response.body", "body": b"", "more_body": False})
+
+    async def _send_parts(self, send: Send) -> None:
         for part in self.parts:
+            # Each part is computed as it is asked for (a block of a large answer).
+            check(self.deadline)
             view = memoryview(part).cast("B")
             for start in range(0, len(view), SEND_CHUNK_BYTES):
                 piece = view[start : start + SEND_CHUNK_BYTES]
                 await send({"type": "http.response.body", "body": piece, "more_body": True})
-        await send({"type": "http.response.body", "body": b"", "more_body": False})
 
 
 def json_response(
-    content: Any, headers: dict[str, str] | None = None, *, large: bool = True
+    content: Any,
+    headers: dict[str, str] | None = None,
+    *,
+    large: bool = True,
+    deadline: Deadline | None = None,
 ) -> Response:
     """200 with ``content`` as JSON; never NaN or infinity (422 instead), never -0.0.
 
@@ -131,12 +152,15 @@ def json_response(
     as it is sent (:func:`_json_pieces`), the same bytes as one ``orjson.dumps``
     of it, without its growing buffer. The answer to a small request
     (``large=False``) is known to be small: written in one piece without
-    looking for large arrays.
+    looking for large arrays. A large answer checks ``deadline`` as it is written:
+    past it, the answer (its status sent) is cut short.
     """
     _no_negative_zero(content)
     if large and (_has_blocks(content) or _array_bytes(content) > SEND_CHUNK_BYTES):
         _guard(_non_finite_leaf(content))  # the arrays at hand; Blocks check their own
-        return PiecesResponse(_json_pieces(content), JSON_MEDIA_TYPE, headers or {})
+        return PiecesResponse(
+            _json_pieces(content), JSON_MEDIA_TYPE, headers or {}, deadline=deadline
+        )
     try:
         payload = orjson.dumps(content, option=_NUMPY, default=_contiguous)
     except orjson.JSONEncodeError:
@@ -144,7 +168,9 @@ def json_response(
             raise
         # A small request can ask for a large answer (random's n): written as one is.
         _guard(_non_finite_leaf(content))
-        return PiecesResponse(_json_pieces(content), JSON_MEDIA_TYPE, headers or {})
+        return PiecesResponse(
+            _json_pieces(content), JSON_MEDIA_TYPE, headers or {}, deadline=deadline
+        )
     if len(payload) > _SMALL_ANSWER_BYTES or b"null" in payload:
         _guard(_non_finite_leaf(content))
     if _NEGATIVE_ZERO.search(payload):  # a float of the answer's own, not an array's
@@ -253,12 +279,16 @@ def _json_pieces(value: Any) -> Iterator[bytes | memoryview]:
 
 
 def npy_response(
-    values: Any, media_type: str = npy.MEDIA_TYPE, headers: dict[str, str] | None = None
+    values: Any,
+    media_type: str = npy.MEDIA_TYPE,
+    headers: dict[str, str] | None = None,
+    deadline: Deadline | None = None,
 ) -> Response:
-    """200 with ``values`` as a float64 .npy file (little-endian, C order)."""
+    """200 with ``values`` as a float64 .npy file (little-endian, C order), sent by
+    ``deadline`` (else cut short)."""
     array = np.ascontiguousarray(values, dtype="<f8")
     _guard(None if np.isfinite(array).all() else ("the .npy answer",))
     data = array.data if array.size else b""  # a view of no bytes cannot be cast
     header = npy.header(array)
     length = len(header) + array.nbytes
-    return PiecesResponse([header, data], media_type, headers or {}, length)
+    return PiecesResponse([header, data], media_type, headers or {}, length, deadline)

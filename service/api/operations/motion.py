@@ -70,7 +70,11 @@ def _rates_out(rates: FloatArray, degrees: bool, single: bool, path: Path) -> An
 
 
 def _interpolated(
-    method: str, keyframes: FloatArray, times: FloatArray, at: FloatArray
+    method: str,
+    keyframes: FloatArray,
+    times: FloatArray,
+    at: FloatArray,
+    deadline: core.Deadline | None = None,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(rotations, body rates, body accelerations) at the query times."""
     if method == "slerp":
@@ -78,7 +82,7 @@ def _interpolated(
         body = segment_rates[motion.segments(times, at)]
         return q, body, np.zeros_like(body)
     try:
-        fitted = spline.fit(keyframes, times)
+        fitted = spline.fit(keyframes, times, deadline)
     except InvalidValueError as error:  # its path names keyframes or times
         raise problem_from_core(error) from None
     q, p, dp, ddp = fitted.evaluate(at)
@@ -93,7 +97,9 @@ def interpolate(request: ms.InterpolateRequest, batches: Batches) -> dict[str, A
     at = _at(request, times, batches)
     try:
         with np.errstate(all="ignore"):  # a time far beyond the keyframes: refused below
-            q, body, body_acceleration = _interpolated(request.method, keyframes, times, at)
+            q, body, body_acceleration = _interpolated(
+                request.method, keyframes, times, at, batches.deadline
+            )
     except InvalidValueError:
         raise invalid(("at",), "the rotation at a time this far out overflows float64") from None
     if request.extrapolate == "clamp":  # held still outside the keyframes' times

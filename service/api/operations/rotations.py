@@ -43,7 +43,7 @@ def convert(request: rs.ConvertRequest, batches: Batches) -> dict[str, Any]:
 def compose(request: rs.ComposeRequest, batches: Batches) -> dict[str, Any]:
     passive = request.convention == "passive"
     stack = rotation_quaternions(request.rotations, ("rotations",), passive, batches)
-    q = core.precise_compose(stack, intrinsic=request.intrinsic)
+    q = core.precise_compose(stack, intrinsic=request.intrinsic, deadline=batches.deadline)
     return {"rotation": rotation_result(q, request.output, request.convention, batches.axes)}
 
 

@@ -44,7 +44,8 @@ def mean(request: ss.MeanRequest, batches: Batches) -> dict[str, Any]:
     if len(q) == 0:
         raise invalid(("rotation",), "the mean of no rotations is not defined: give at least one")
     try:
-        found = mean_of(q, _weights(request.weights, len(q))[0], method=request.method)
+        weights = _weights(request.weights, len(q))[0]
+        found = mean_of(q, weights, method=request.method, deadline=batches.deadline)
     except InvalidValueError as error:
         raise problem_from_core(error.within("rotation")) from None
     degrees = request.output.degrees
