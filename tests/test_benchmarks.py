@@ -130,6 +130,17 @@ def test_the_operation_benchmarks_run(command: list[str]) -> None:
     assert len(re.findall(r" m?s / ", done.stdout)) >= 5, done.stdout
 
 
+def test_the_deadline_benchmark_runs() -> None:
+    done = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "deadline.py"), "--smoke"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert len(re.findall(r"checked / unchecked: [0-9.]+ x", done.stdout)) == 4, done.stdout
+
+
 def test_the_axes_benchmark_checks_its_answers_and_exits_zero() -> None:
     done = subprocess.run(
         [sys.executable, str(BENCHMARKS / "axes.py"), "--smoke"],

@@ -42,7 +42,9 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
         "content": _PROBLEM_CONTENT,
     },
     422: {
-        "description": "Invalid values; errors[] points at each one.",
+        "description": "Invalid values; errors[] points at each one. Or, titled Work limit "
+        "exceeded, the request's work took longer than ROTATION_REQUEST_TIMEOUT seconds from "
+        "the end of its upload: send it in smaller requests.",
         "content": _PROBLEM_CONTENT,
     },
     503: {

@@ -33,7 +33,7 @@ def test_a_deadline_not_reached_changes_nothing() -> None:
 
 def test_a_check_past_the_deadline_raises_naming_the_limit() -> None:
     deadline = _past()
-    with pytest.raises(DeadlineExceededError, match="0.5 s") as raised:
+    with pytest.raises(DeadlineExceededError, match=r"limit of 0\.5 s") as raised:
         deadline.check()
     assert raised.value.seconds == 0.5
     assert deadline.remaining() == 0.0
