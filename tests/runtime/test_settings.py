@@ -49,6 +49,7 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_MIN_UPLOAD_RATE": "1000.5",
         "ROTATION_UPLOAD_GRACE": "3",
         "ROTATION_MAX_INFLIGHT_BYTES": "4096",
+        "ROTATION_REQUEST_TIMEOUT": "0.5",
         "ROTATION_HEADER_TIMEOUT": "1.5",
         "ROTATION_MAX_CONNECTIONS": "64",
         "ROTATION_CONNECTION_MAX_AGE": "30",
@@ -77,6 +78,7 @@ def test_every_setting_comes_from_its_environment_variable(
         "min_upload_rate": 1000.5,
         "upload_grace": 3.0,
         "max_inflight_bytes": 4096,
+        "request_timeout": 0.5,
         "header_timeout": 1.5,
         "max_connections": 64,
         "connection_max_age": 30,
@@ -161,3 +163,17 @@ def test_the_docs_document_every_setting_with_its_default() -> None:
             value = f"{value:g}"  # 30.0 is written 30
         expected[f"ROTATION_{name.upper()}"] = str(value)
     assert documented == expected
+
+
+@pytest.mark.parametrize("value", ["-1", "1e9", "soon"])
+def test_a_bad_request_timeout_is_refused_naming_it(
+    monkeypatch: pytest.MonkeyPatch, value: str
+) -> None:
+    monkeypatch.setenv("ROTATION_REQUEST_TIMEOUT", value)
+    with pytest.raises(ValidationError, match="request_timeout"):
+        Settings()
+
+
+def test_a_request_timeout_of_zero_is_no_deadline() -> None:
+    assert create_app(Settings(request_timeout=0)).state.limits.request_timeout is None
+    assert create_app(Settings()).state.limits.request_timeout == 60.0
