@@ -3,10 +3,11 @@
 Requests pass, outermost first: the observing middleware (access line and
 metrics, for every answer), CORS (when configured), the shutdown guard (a
 request the server cuts off at shutdown is answered 503, see
-:mod:`service.runtime.shutdown`), the operations' dispatcher (a POST to an
+:mod:`service.runtime.shutdown`), the API key check (when keys are configured,
+see :mod:`service.runtime.key_guard`), the operations' dispatcher (a POST to an
 operation's path is handled there, see :mod:`service.api.dispatch`), then
 FastAPI's own stack for everything else (docs, spec, health, metrics, 404s).
-The first four wrap FastAPI's stack from outside (:class:`ServiceApp`), so
+The first five wrap FastAPI's stack from outside (:class:`ServiceApp`), so
 that a small call pays for none of FastAPI's layers it does not use.
 """
 
@@ -26,6 +27,8 @@ from .api.errors import install_error_handlers, shutting_down
 from .api.openapi import build_openapi
 from .api.operations import conventions, motion, quaternions, rotations, statistics
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
+from .runtime.api_keys import KeyRing
+from .runtime.key_guard import KeyGuard
 from .runtime.metrics import metrics_endpoint
 from .runtime.observe import ObservingMiddleware
 from .runtime.readiness import readiness
@@ -108,13 +111,17 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
                 CORSMiddleware,
                 allow_origins=settings.cors_origins,
                 allow_methods=["GET", "POST"],
-                allow_headers=["Content-Type"],
+                allow_headers=["Content-Type", "Authorization", "X-API-Key"],
                 max_age=600,
             )
         )
     # Inside the observing middleware (its 503 is logged and counted) and CORS (a
     # browser can read it).
     front.append(Middleware(ShutdownMiddleware, cut_off=shutting_down))
+    if settings.api_keys_file is not None:
+        # In front of the dispatcher, so one check covers the operations and FastAPI's routes.
+        keys = KeyRing(settings.api_keys_file)
+        front.append(Middleware(KeyGuard, keys=keys, metrics_keyed=settings.metrics_keyed))
     front.append(Middleware(OperationDispatcher, operations=OPERATIONS, limits=limits))
     application.front = tuple(front)
 

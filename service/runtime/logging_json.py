@@ -30,6 +30,8 @@ from typing import IO, Any
 import orjson
 from starlette.types import Scope
 
+from .key_guard import KEY_NAME
+
 ACCESS_LOGGER = "service.access"
 
 #: Attributes every LogRecord has; anything else on a record came from ``extra=``.
@@ -186,7 +188,8 @@ class AccessLog:
 
     Fields: method, path, status, duration_ms (first byte in to last byte out),
     request_bytes, response_bytes, client ("host:port", as uvicorn resolved it,
-    X-Forwarded-For included from trusted proxies), http_version, user_agent.
+    X-Forwarded-For included from trusted proxies), http_version, user_agent,
+    key (the accepted API key's name, never the key; null without one).
     """
 
     def __init__(self) -> None:
@@ -218,6 +221,7 @@ class AccessLog:
             "client": f"{client[0]}:{client[1]}" if client else None,
             "http_version": scope.get("http_version"),
             "user_agent": user_agent,
+            "key": scope.get("state", {}).get(KEY_NAME),
         }
         self.logger.handle(self._record(f"{method} {path} {status}", fields))
 

@@ -20,6 +20,9 @@ second and before each scrape (:class:`_Tally`), off the request's path.
 - ``rotation_request_bodies_in_flight``: bodies being received right now (from
   a first piece that says more is coming to the last piece: a body that
   arrives in one piece is not waited for, and not counted);
+- ``rotation_key_requests_total{key, status}``: answers to requests with an
+  accepted API key, by the key's name (never the key; only with
+  ROTATION_API_KEYS_FILE: the names are the file's, so the label set is bounded);
 - ``rotation_rejections_total{reason}``: 408 ``body_timeout``, 413
   ``too_large``, 415 ``media_type``, 422 ``invalid``, 503 ``unavailable``,
   and ``client_closed`` for a client that hung up.
@@ -57,6 +60,7 @@ from starlette.responses import Response
 from starlette.routing import BaseRoute, Mount, Route
 from starlette.types import Scope
 
+from .key_guard import KEY_NAME
 from .throttle import ThrottledLog
 
 MULTIPROCESS_DIRECTORY = "PROMETHEUS_MULTIPROC_DIR"
@@ -96,6 +100,11 @@ BODIES_IN_FLIGHT = Gauge(
     "rotation_request_bodies_in_flight",
     "Request bodies being received now (those that arrive in more than one piece).",
     multiprocess_mode="livesum",
+)
+KEY_REQUESTS = Counter(
+    "rotation_key_requests",
+    "Answered requests with an accepted API key, by the key's name and HTTP status.",
+    ["key", "status"],
 )
 REJECTIONS = Counter("rotation_rejections", "Requests refused, by reason.", ["reason"])
 
@@ -153,14 +162,16 @@ class _Tally:
     INTERVAL = 0.2
 
     def __init__(self) -> None:
-        self.pending: list[tuple[str, int, float, int | None]] = []
+        self.pending: list[tuple[str, int, float, int | None, str | None]] = []
         self.swapping = threading.Lock()  # held for an append or a swap of ``pending``
         self.lock = threading.Lock()  # one flush at a time
         self.thread: threading.Thread | None = None
 
-    def add(self, route: str, status: int, seconds: float, size: int | None) -> None:
+    def add(
+        self, route: str, status: int, seconds: float, size: int | None, key: str | None = None
+    ) -> None:
         with self.swapping:
-            self.pending.append((route, status, seconds, size))
+            self.pending.append((route, status, seconds, size, key))
         if self.thread is None:
             self.thread = threading.Thread(target=self._run, name="metrics", daemon=True)
             self.thread.start()
@@ -186,8 +197,11 @@ class _Tally:
             counts: collections.Counter[tuple[str, int]] = collections.Counter()
             durations: dict[str, list[float]] = collections.defaultdict(list)
             sizes: dict[str, list[float]] = collections.defaultdict(list)
-            for route, status, seconds, size in taken:
+            keys: collections.Counter[tuple[str, int]] = collections.Counter()
+            for route, status, seconds, size, key in taken:
                 counts[route, status] += 1
+                if key is not None:
+                    keys[key, status] += 1
                 durations[route].append(seconds)
                 if size is not None:
                     sizes[route].append(size)
@@ -196,6 +210,8 @@ class _Tally:
                 requests.inc(count)
                 if rejections is not None:
                     rejections.inc(count)
+            for (key, status), count in keys.items():
+                KEY_REQUESTS.labels(key, str(status)).inc(count)
             for route, observed in durations.items():
                 observe_all(DURATION.labels(route), observed)
             for route, observed in sizes.items():
@@ -226,7 +242,9 @@ def record(scope: Scope, status: int, seconds: float, endpoints: Mapping[Any, st
     state = scope.get("state", {})
     if state.get(UNCOUNTED_KEY):
         return
-    TALLY.add(route_of(scope, endpoints), status, seconds, state.get(BATCH_SIZE_KEY))
+    TALLY.add(
+        route_of(scope, endpoints), status, seconds, state.get(BATCH_SIZE_KEY), state.get(KEY_NAME)
+    )
 
 
 def prepare_directory(directory: Path) -> None:

@@ -24,6 +24,7 @@ import orjson
 from fastapi import FastAPI
 from starlette.types import Message
 
+from .key_guard import TRUSTED
 from .metrics import UNCOUNTED_KEY
 from .shutdown import not_ready_on_signal
 
@@ -59,7 +60,8 @@ async def self_test(application: FastAPI) -> None:
         ],
         "client": None,
         "server": None,
-        "state": {UNCOUNTED_KEY: True},  # in the access log, not in the metrics
+        # In the access log, not in the metrics; let through the API key check.
+        "state": {UNCOUNTED_KEY: True, TRUSTED: True},
     }
     sent: list[Message] = []
 

@@ -7,6 +7,7 @@ environment variable (a test keeps the two in step).
 from __future__ import annotations
 
 from functools import lru_cache
+from pathlib import Path
 from typing import Annotated, Any, Literal
 from urllib.parse import urlsplit
 
@@ -150,6 +151,19 @@ class Settings(BaseSettings):
         "before the graceful timeout's drain begins (ROTATION_LAME_DUCK); 0 (the default) "
         "closes the listener at once. Lame duck plus graceful timeout must stay below the "
         "orchestrator's grace period.",
+    )
+
+    # API keys (service.runtime.api_keys, service.runtime.key_guard)
+    api_keys_file: Path | None = Field(
+        None,
+        description="File of named API keys, one name:sha256-hex a line "
+        "(ROTATION_API_KEYS_FILE); when set, every path but the open ones needs a key "
+        "in Authorization: Bearer or X-API-Key, else 401. Read again when it changes.",
+    )
+    metrics_keyed: bool = Field(
+        False,
+        description="GET /metrics needs an API key too (ROTATION_METRICS_KEYED); only "
+        "with ROTATION_API_KEYS_FILE.",
     )
 
     @field_validator("cors_origins", mode="before")
