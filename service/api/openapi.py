@@ -9,7 +9,8 @@ same schema objects that validate the requests. On top of FastAPI's document:
 - ``servers`` names the origin the spec is served from;
 - every number is declared ``format: double`` (all numbers of the API are
   float64; without it generators pick float32 or decimals);
-- request properties state their defaults in words (see :func:`_state_defaults_in_words`).
+- request properties state their defaults in words (see :func:`_state_defaults_in_words`);
+- the API key schemes, required of the operations (``/v1/``) where keys are set.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from fastapi.openapi.utils import get_openapi
 from pydantic import BaseModel
 from pydantic.json_schema import models_json_schema
 
+from . import openapi_parts
 from .endpoint import Operation
 from .schemas.problems import Problem
 
@@ -61,6 +63,11 @@ def build_openapi(app: FastAPI, operations: Sequence[Operation]) -> dict[str, An
         schemas.setdefault(name, schema)
     for schema in schemas.values():
         _state_defaults_in_words(schema)
+    spec["components"]["securitySchemes"] = openapi_parts.SECURITY_SCHEMES
+    for path, methods in spec["paths"].items():
+        if path.startswith("/v1/"):
+            for operation in methods.values():
+                operation["security"] = openapi_parts.OPERATION_SECURITY
     _numbers_are_doubles(spec)
     app.openapi_schema = spec
     return spec

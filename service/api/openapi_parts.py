@@ -27,6 +27,18 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
         "description": "Malformed JSON (syntax, NaN/Infinity, nesting > 64, number > 1000 chars).",
         "content": _PROBLEM_CONTENT,
     },
+    401: {
+        "description": "Only where the deployment sets API keys (ROTATION_API_KEYS_FILE): no "
+        "key, or one not in force, or a key in the query string (send it in a header).",
+        "headers": {
+            "WWW-Authenticate": {
+                "description": 'Bearer realm="rotation-service", with error="invalid_token" '
+                "for a key not in force.",
+                "schema": {"type": "string"},
+            }
+        },
+        "content": _PROBLEM_CONTENT,
+    },
     408: {
         "description": "The body stopped arriving: no byte of it for ROTATION_BODY_TIMEOUT "
         "seconds, or slower than ROTATION_MIN_UPLOAD_RATE bytes/s on average after "
@@ -54,6 +66,25 @@ ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
         "content": _PROBLEM_CONTENT,
     },
 }
+
+#: The two headers a key may come in (service.runtime.key_guard); the schemes are
+#: only in force where the deployment sets keys.
+SECURITY_SCHEMES = {
+    "bearerKey": {
+        "type": "http",
+        "scheme": "bearer",
+        "description": "An API key as `Authorization: Bearer <key>`, where the deployment "
+        "sets ROTATION_API_KEYS_FILE; never in the query string.",
+    },
+    "headerKey": {
+        "type": "apiKey",
+        "in": "header",
+        "name": "X-API-Key",
+        "description": "The same key as `X-API-Key: <key>`.",
+    },
+}
+#: Either header, or none (the empty requirement): keys are off by default.
+OPERATION_SECURITY: list[dict[str, list[str]]] = [{"bearerKey": []}, {"headerKey": []}, {}]
 
 
 def request_body(operation: Operation) -> dict[str, Any]:

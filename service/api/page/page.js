@@ -314,7 +314,9 @@
   }
 
   async function post(url, text, signal) {
-    const response = await fetch(url, {
+    // Through keys.js where it loaded: it adds the API key, and asks for one on a 401.
+    const send = window.rotationKeys ? window.rotationKeys.fetch : fetch;
+    const response = await send(url, {
       method: "POST", headers: { "Content-Type": "application/json" }, body: text, signal,
     });
     const raw = await response.text();
