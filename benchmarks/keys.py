@@ -28,6 +28,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from service.api.unauthorized import unauthorized  # noqa: E402
 from service.app import create_app  # noqa: E402
 from service.runtime.api_keys import KeyRing, entry, new_key  # noqa: E402
 from service.runtime.key_guard import KeyGuard  # noqa: E402
@@ -95,7 +96,7 @@ async def measure(rounds: int, calls: int) -> None:
             with_key = await calls_per_second(keyed, header, calls)
             pairs.append((with_key, unkeyed))
             print(f"  keyed {with_key:,.0f} calls/s, unkeyed {unkeyed:,.0f} calls/s")
-        guard = KeyGuard(plain, KeyRing(path))
+        guard = KeyGuard(plain, KeyRing(path), unauthorized)
         request = scope(header)
         alone = min(timeit.repeat(lambda: guard.check(request), number=10_000, repeat=5))
     ratio = statistics.median(a / b for a, b in pairs)

@@ -26,6 +26,7 @@ from .api.endpoint import Limits, router, with_binary_forms
 from .api.errors import install_error_handlers, shutting_down
 from .api.openapi import build_openapi
 from .api.operations import conventions, motion, quaternions, rotations, statistics
+from .api.unauthorized import unauthorized
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
 from .runtime.api_keys import KeyRing
 from .runtime.key_guard import KeyGuard
@@ -121,7 +122,11 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     if settings.api_keys_file is not None:
         # In front of the dispatcher, so one check covers the operations and FastAPI's routes.
         keys = KeyRing(settings.api_keys_file)
-        front.append(Middleware(KeyGuard, keys=keys, metrics_keyed=settings.metrics_keyed))
+        front.append(
+            Middleware(
+                KeyGuard, keys=keys, refuse=unauthorized, metrics_keyed=settings.metrics_keyed
+            )
+        )
     front.append(Middleware(OperationDispatcher, operations=OPERATIONS, limits=limits))
     application.front = tuple(front)
 

@@ -188,11 +188,6 @@ class KeyRing:
         logger.info("keys file %r read again: %d keys", str(self.path), len(keys.by_digest))
 
 
-def key_names(keys: KeySet) -> list[str]:
-    """The names in force, sorted (for tests and tooling)."""
-    return sorted(keys.by_digest.values())
-
-
 __all__ = [
     "MAX_KEY_LENGTH",
     "KeyFileError",

@@ -24,11 +24,11 @@ state (:data:`KEY_NAME`) for the access log and the metrics.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from urllib.parse import parse_qsl
 
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from ..wire.problems import ProblemError, problem_response
 from .api_keys import MAX_KEY_LENGTH, KeyRing
 
 #: Where the accepted key's name is left, in the scope's state.
@@ -37,7 +37,6 @@ KEY_NAME = "api_key"
 #: no client can set a scope's state, so this lets that one request through.
 TRUSTED = "trusted"
 REALM = "rotation-service"
-TITLE = "Unauthorized"
 OPEN_PATHS = frozenset({"/", "/health", "/ready", "/docs", "/redoc", "/openapi.json"})
 OPEN_PREFIXES = ("/page-assets/", "/docs-assets/")
 METRICS_PATH = "/metrics"
@@ -48,19 +47,38 @@ QUERY_KEY_NAMES = frozenset(
 _HOW = "send it in an Authorization: Bearer header or an X-API-Key header"
 
 
-def _refusal(detail: str, error: str | None) -> ProblemError:
-    challenge = f'Bearer realm="{REALM}"'
-    if error is not None:
-        challenge += f', error="{error}"'
-    return ProblemError(401, detail, title=TITLE, headers={"www-authenticate": challenge})
+class RefusedKeyError(Exception):
+    """The request is refused: ``detail`` for the client, ``error`` (RFC 6750) or None."""
+
+    def __init__(self, detail: str, error: str | None) -> None:
+        super().__init__(detail)
+        self.detail = detail
+        self.error = error
+
+    def challenge(self) -> str:
+        """The answer's WWW-Authenticate."""
+        challenge = f'Bearer realm="{REALM}"'
+        if self.error is not None:
+            challenge += f', error="{self.error}"'
+        return challenge
 
 
 class KeyGuard:
-    """ASGI middleware: a request to a keyed path goes on only with a key in force."""
+    """ASGI middleware: a request to a keyed path goes on only with a key in force.
 
-    def __init__(self, app: ASGIApp, keys: KeyRing, metrics_keyed: bool = False) -> None:
+    ``refuse(detail, challenge)`` makes the 401 answer (the app's problem+json,
+    :func:`service.api.unauthorized.unauthorized`)."""
+
+    def __init__(
+        self,
+        app: ASGIApp,
+        keys: KeyRing,
+        refuse: Callable[[str, str], ASGIApp],
+        metrics_keyed: bool = False,
+    ) -> None:
         self.app = app
         self.keys = keys
+        self.refuse = refuse
         self.open_paths = OPEN_PATHS if metrics_keyed else OPEN_PATHS | {METRICS_PATH}
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
@@ -69,8 +87,8 @@ class KeyGuard:
             return
         try:
             name = self.check(scope)
-        except ProblemError as problem:
-            await problem_response(problem)(scope, receive, send)
+        except RefusedKeyError as refusal:
+            await self.refuse(refusal.detail, refusal.challenge())(scope, receive, send)
             return
         scope.setdefault("state", {})[KEY_NAME] = name
         await self.app(scope, receive, send)
@@ -85,20 +103,20 @@ class KeyGuard:
         return bool(scope.get("state", {}).get(TRUSTED))
 
     def check(self, scope: Scope) -> str:
-        """The name of the request's key; :class:`ProblemError` (401) if it has none in force."""
+        """The name of the request's key; :class:`RefusedKeyError` if it has none in force."""
         query = scope.get("query_string", b"")
         if query and _names_a_key(query):
-            raise _refusal(
+            raise RefusedKeyError(
                 f"an API key in the query string is refused (URLs are logged): {_HOW}, "
                 "and replace the key, which the URL has exposed",
                 "invalid_request",
             )
         key = _key_of(scope["headers"])
         if key is None:
-            raise _refusal(f"this path needs an API key: {_HOW}", None)
+            raise RefusedKeyError(f"this path needs an API key: {_HOW}", None)
         name = self.keys.current().name_of(key)
         if name is None:
-            raise _refusal("the API key is not one in force", "invalid_token")
+            raise RefusedKeyError("the API key is not one in force", "invalid_token")
         return name
 
 
@@ -108,14 +126,14 @@ def _names_a_key(query: bytes) -> bool:
 
 
 def _key_of(headers: list[tuple[bytes, bytes]]) -> bytes | None:
-    """The key the headers carry, None if none; :class:`ProblemError` if they carry a
+    """The key the headers carry, None if none; :class:`RefusedKeyError` if they carry a
     malformed one, or two different ones."""
     found: list[bytes] = []
     for name, value in headers:
         if name == b"authorization":
             scheme, _, credentials = value.strip().partition(b" ")
             if scheme.lower() != b"bearer":
-                raise _refusal(
+                raise RefusedKeyError(
                     "the Authorization header is not of the Bearer scheme: "
                     "send Authorization: Bearer <key>",
                     "invalid_request",
@@ -127,13 +145,13 @@ def _key_of(headers: list[tuple[bytes, bytes]]) -> bytes | None:
         return None
     key = found[0]
     if any(other != key for other in found[1:]):
-        raise _refusal(
+        raise RefusedKeyError(
             "the request carries more than one API key, and they differ", "invalid_request"
         )
     if not key:
-        raise _refusal(f"the API key is empty: {_HOW}", "invalid_token")
+        raise RefusedKeyError(f"the API key is empty: {_HOW}", "invalid_token")
     if len(key) > MAX_KEY_LENGTH:
-        raise _refusal(
+        raise RefusedKeyError(
             f"the API key is longer than any key ({MAX_KEY_LENGTH} characters at most)",
             "invalid_token",
         )

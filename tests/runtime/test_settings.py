@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
@@ -53,6 +54,8 @@ def test_every_setting_comes_from_its_environment_variable(
         "ROTATION_MAX_CONNECTIONS": "64",
         "ROTATION_CONNECTION_MAX_AGE": "30",
         "ROTATION_CONNECTION_MAX_REQUESTS": "100",
+        "ROTATION_API_KEYS_FILE": "/run/secrets/keys",
+        "ROTATION_METRICS_KEYED": "true",
     }
     assert set(environment) == {f"ROTATION_{name.upper()}" for name in Settings.model_fields}
     for name, value in environment.items():
@@ -81,6 +84,8 @@ def test_every_setting_comes_from_its_environment_variable(
         "max_connections": 64,
         "connection_max_age": 30,
         "connection_max_requests": 100,
+        "api_keys_file": Path("/run/secrets/keys"),
+        "metrics_keyed": True,
     }
 
 
@@ -153,7 +158,9 @@ def test_the_docs_document_every_setting_with_its_default() -> None:
     expected = {}
     for name in Settings.model_fields:
         value = getattr(defaults, name)
-        if isinstance(value, bool):
+        if value is None:  # an optional setting, unset: the docs say what that means
+            value = ""
+        elif isinstance(value, bool):
             value = str(value).lower()
         elif isinstance(value, list):
             value = ",".join(value)
