@@ -27,6 +27,7 @@ beside the old and rename it over (``mv``), so no reader sees half of it.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import hmac
 import logging
@@ -133,16 +134,22 @@ class KeySet:
     def name_of(self, key: bytes) -> str | None:
         """The name of ``key``, or None.
 
-        The lookup is by the key's SHA-256, so its time tells nothing about the
-        keys: a dict's search depends on the digest's hash and bytes, which a
-        client cannot steer towards a stored key's without a preimage. The
-        final comparison is :func:`hmac.compare_digest`, one whatever the
-        outcome and however many keys there are.
+        The lookup is by the key's SHA-256 (one hash-table probe, however many
+        keys), so its time tells nothing about the keys: the probe's time
+        depends on the digest's hash and bytes, which a client cannot steer
+        towards a stored key's without a SHA-256 preimage. The stored digest
+        is then compared with :func:`hmac.compare_digest` (against a dummy
+        when none was found), once, whatever the outcome.
         """
         wanted = digest(key)
         name = self.by_digest.get(wanted)
-        found = wanted if name is not None else _NO_DIGEST
-        return name if hmac.compare_digest(found, wanted) else None
+        stored = self._stored.get(wanted, _NO_DIGEST)
+        return name if hmac.compare_digest(stored, wanted) and name is not None else None
+
+    @functools.cached_property
+    def _stored(self) -> Mapping[bytes, bytes]:
+        """Each stored digest by itself: the bytes the file gave, for the final comparison."""
+        return {stored: stored for stored in self.by_digest}
 
 
 _NO_DIGEST = b"\x00" * 32
