@@ -1,12 +1,13 @@
 """The ASGI application: wiring only (settings, routers, error handlers, the spec).
 
-Requests pass, outermost first: the observing middleware (access line and
-metrics, for every answer), CORS (when configured), the shutdown guard (a
+Requests pass, outermost first: the security headers (added to every answer,
+see :mod:`service.runtime.headers`), the observing middleware (access line and
+metrics, for every answer), CORS (when configured, for the API's paths only), the shutdown guard (a
 request the server cuts off at shutdown is answered 503, see
 :mod:`service.runtime.shutdown`), the operations' dispatcher (a POST to an
 operation's path is handled there, see :mod:`service.api.dispatch`), then
 FastAPI's own stack for everything else (docs, spec, health, metrics, 404s).
-The first four wrap FastAPI's stack from outside (:class:`ServiceApp`), so
+The first five wrap FastAPI's stack from outside (:class:`ServiceApp`), so
 that a small call pays for none of FastAPI's layers it does not use.
 """
 
@@ -14,7 +15,6 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 from starlette.middleware import Middleware
-from starlette.middleware.cors import CORSMiddleware
 from starlette.types import ASGIApp
 
 from .api import health
@@ -26,6 +26,7 @@ from .api.errors import install_error_handlers, shutting_down
 from .api.openapi import build_openapi
 from .api.operations import conventions, motion, quaternions, rotations, statistics
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
+from .runtime.headers import ApiCORS, SecurityHeaders
 from .runtime.metrics import metrics_endpoint
 from .runtime.observe import ObservingMiddleware
 from .runtime.readiness import readiness
@@ -92,7 +93,8 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     if settings.metrics:
         application.add_route("/metrics", metrics_endpoint, ["GET"], include_in_schema=False)
 
-    front = []
+    # Outermost: every answer carries them, the others' refusals included.
+    front = [Middleware(SecurityHeaders)]
     if settings.access_log or settings.metrics:
         front.append(
             Middleware(
@@ -105,7 +107,7 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     if settings.cors_origins:
         front.append(
             Middleware(
-                CORSMiddleware,
+                ApiCORS,
                 allow_origins=settings.cors_origins,
                 allow_methods=["GET", "POST"],
                 allow_headers=["Content-Type"],

@@ -10,7 +10,9 @@ written into index.html where it holds ``{{systems}}``, each option with its
 letters; ``{{letters}}`` becomes each letter's word and direction, with which the 3D
 view labels the axes and draws them as they point. The answer to
 ``GET /`` carries a Content-Security-Policy that lets the page reach its own
-origin and nothing else. Neither route is an operation of the spec.
+origin and nothing else (the headers every answer carries are added by
+:mod:`service.runtime.headers`); ``/page-assets`` serves the page's CSS, script
+and icon, not its template. Neither route is an operation of the spec.
 """
 
 from __future__ import annotations
@@ -23,6 +25,9 @@ from pathlib import Path
 from fastapi import FastAPI, Request
 from fastapi.responses import HTMLResponse
 from fastapi.staticfiles import StaticFiles
+from starlette.exceptions import HTTPException
+from starlette.responses import Response
+from starlette.types import Scope
 
 from ..core.axes import NAMED, axis_system
 
@@ -55,6 +60,20 @@ TITLES = {
 }
 #: The families of systems, as the selectors group them.
 FAMILIES = {"body": "A body, a camera, a model", "world": "The world"}
+
+
+#: What /page-assets serves: the page's assets, never its template (index.html is served
+#: at / only, filled in and with its policy).
+ASSET_SUFFIXES = (".css", ".js", ".svg")
+
+
+class PageAssets(StaticFiles):
+    """The folder's files whose names end in :data:`ASSET_SUFFIXES`; anything else is 404."""
+
+    async def get_response(self, path: str, scope: Scope) -> Response:
+        if not path.endswith(ASSET_SUFFIXES):
+            raise HTTPException(status_code=404)
+        return await super().get_response(path, scope)
 
 
 def page_directory() -> Path:
@@ -107,7 +126,7 @@ def install_page(app: FastAPI) -> None:
     """Serve the converter page at ``/`` and its assets under ``/page-assets``."""
     directory = page_directory()
     template = page_template(directory)
-    app.mount(ASSETS_URL, StaticFiles(directory=directory), name="page-assets")
+    app.mount(ASSETS_URL, PageAssets(directory=directory), name="page-assets")
 
     @app.get(PAGE_URL, include_in_schema=False)
     async def converter_page(request: Request) -> HTMLResponse:
@@ -118,6 +137,5 @@ def install_page(app: FastAPI) -> None:
             headers={
                 "content-security-policy": CONTENT_SECURITY_POLICY,
                 "cache-control": "no-cache",
-                "x-content-type-options": "nosniff",
             },
         )
