@@ -489,9 +489,20 @@
     $("status").textContent = `Copied ${what}.`;
   }
 
+  // The command is pasted into terminals, and a link sets the fields it carries: it holds
+  // printable ASCII only (a DEL or a C1 control, pasted without bracketed paste, edits the
+  // line: it could end the quotes early), and each word is single-quoted.
+  /** JSON text with every character outside printable ASCII, and the single quote, written
+   * as a \uXXXX escape: the same JSON (such characters stand only inside its strings). */
+  const asciiJSON = (text) => text.replace(/[^\x20-\x26\x28-\x7e]/g,
+    (c) => `\\u${c.charCodeAt(0).toString(16).padStart(4, "0")}`);
+  /** A word for a POSIX shell: single-quoted, each quote in it closed, escaped, reopened. */
+  const shellWord = (text) => `'${text.replace(/'/g, "'\\''")}'`;
+
   function curl(text) {
-    const url = new URL(CONVERT, window.location.href).href;
-    return `curl -s ${url} -H 'Content-Type: application/json' \\\n  -d '${text.replace(/'/g, "'\\''")}'`;
+    const url = new URL(CONVERT, window.location.href).href
+      .replace(/[^\x21-\x26\x28-\x7e]/g, (c) => (c === "'" ? "%27" : encodeURIComponent(c)));
+    return `curl -s ${shellWord(url)} -H 'Content-Type: application/json' \\\n  -d ${shellWord(asciiJSON(text))}`;
   }
 
   function showCurl(text) { $("curl").textContent = curl(text); }
@@ -511,14 +522,22 @@
     history.replaceState(null, "", `#${params}`);
   }
 
+  /** The form as a link left it. Only the form's own names are read, and only values
+   * they can hold: a choice (radio, checkbox, option) the form does not offer is ignored,
+   * and the field keeps its default; a text field takes any text (its error is shown at it). */
   function readHash() {
     const params = new URLSearchParams(window.location.hash.slice(1));
-    if (!Object.hasOwn(TYPES, params.get("type") || "")) params.delete("type"); // unknown: the default
-    for (const [name, value] of params) {
-      for (const element of form.querySelectorAll(`[name="${name}"]`)) {
-        if (element.type === "radio") element.checked = element.value === value;
-        else if (element.type === "checkbox") element.checked = value === "true";
-        else element.value = value;
+    for (const element of form.elements) {
+      if (!element.name || !params.has(element.name)) continue;
+      const value = params.get(element.name);
+      if (element.type === "radio") {
+        if (element.value === value) element.checked = true;
+      } else if (element.type === "checkbox") {
+        if (value === "true" || value === "false") element.checked = value === "true";
+      } else if (element.tagName === "SELECT") {
+        if ([...element.options].some((option) => option.value === value)) element.value = value;
+      } else if (element.tagName === "TEXTAREA" || element.type === "text") {
+        element.value = value;
       }
     }
     showType();
