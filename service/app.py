@@ -1,7 +1,8 @@
 """The ASGI application: wiring only (settings, routers, error handlers, the spec).
 
-Requests pass, outermost first: the observing middleware (access line and
-metrics, for every answer), CORS (when configured), the shutdown guard (a
+Requests pass, outermost first: the security headers (added to every answer,
+see :mod:`service.runtime.headers`), the observing middleware (access line and
+metrics, for every answer), CORS (when configured, for the API's paths only), the shutdown guard (a
 request the server cuts off at shutdown is answered 503, see
 :mod:`service.runtime.shutdown`), the API key check (when keys are configured,
 see :mod:`service.runtime.key_guard`), the operations' dispatcher (a POST to an
@@ -15,7 +16,6 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 from starlette.middleware import Middleware
-from starlette.middleware.cors import CORSMiddleware
 from starlette.types import ASGIApp
 
 from .api import health
@@ -29,6 +29,7 @@ from .api.operations import conventions, motion, quaternions, rotations, statist
 from .api.unauthorized import unauthorized
 from .runtime import blas  # noqa: F401  (first: before numpy is imported)
 from .runtime.api_keys import KeyRing
+from .runtime.headers import ApiCORS, SecurityHeaders
 from .runtime.key_guard import KeyGuard
 from .runtime.metrics import metrics_endpoint
 from .runtime.observe import ObservingMiddleware
@@ -97,7 +98,8 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     if settings.metrics:
         application.add_route("/metrics", metrics_endpoint, ["GET"], include_in_schema=False)
 
-    front = []
+    # Outermost: every answer carries them, the others' refusals included.
+    front = [Middleware(SecurityHeaders)]
     if settings.access_log or settings.metrics:
         front.append(
             Middleware(
@@ -110,7 +112,7 @@ def create_app(settings: Settings | None = None) -> ServiceApp:
     if settings.cors_origins:
         front.append(
             Middleware(
-                CORSMiddleware,
+                ApiCORS,
                 allow_origins=settings.cors_origins,
                 allow_methods=["GET", "POST"],
                 allow_headers=["Content-Type", "Authorization", "X-API-Key"],
